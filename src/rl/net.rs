@@ -7,6 +7,13 @@
 //! sparse input (index, value pairs), so one-hot encodings of 900 cells cost one column
 //! gather instead of a 900-wide matrix product, and Adam updates only the first-layer
 //! columns that received gradient (lazy Adam, as TensorFlow's LazyAdam or PyTorch's SparseAdam).
+//!
+//! The dense products call `matrixmultiply::sgemm` (the kernel ndarray uses) directly, with
+//! strides standing in for transposes. nalgebra's own `gemm` hands off to it only when every
+//! dimension exceeds 5, and our output layer has 4 rows: on this machine the naive path took
+//! 28 us for the 4x128 by 128x64 forward product against 7.7 us through matrixmultiply, and
+//! 26 us against 3.8 us for the weight gradient (one run, `/tmp` micro-benchmark). With it the
+//! whole batch-64 gradient step went from 196 us to the figure in `benches/learner.rs`'s note.
 
 use rand::Rng;
 use rapier2d::na::{DMatrix, DVector};
@@ -159,7 +166,7 @@ impl Mlp {
                 *a = z.max(0.0);
             }
             let z = &mut after[0];
-            z.gemm(1.0, &self.w[l], a_prev, 0.0);
+            gemm(&self.w[l], false, a_prev, false, 0.0, z);
             let rows = z.nrows();
             let bias = self.b[l].as_slice();
             for col in z.as_mut_slice().chunks_exact_mut(rows) {
@@ -183,12 +190,11 @@ impl Mlp {
         let layers = self.layers();
         act.dz[layers - 1].copy_from(d_out);
         for l in (1..layers).rev() {
-            act.a[l - 1].transpose_to(&mut act.a_t[l - 1]);
-            grads.w[l].gemm(1.0, &act.dz[l], &act.a_t[l - 1], 0.0);
+            gemm(&act.dz[l], false, &act.a[l - 1], true, 0.0, &mut grads.w[l]);
             row_sums(&act.dz[l], &mut grads.b[l]);
             let (before, after) = act.dz.split_at_mut(l);
             let dz_prev = &mut before[l - 1];
-            dz_prev.gemm_tr(1.0, &self.w[l], &after[0], 0.0);
+            gemm(&self.w[l], true, &after[0], false, 0.0, dz_prev);
             for (d, z) in dz_prev
                 .as_mut_slice()
                 .iter_mut()
@@ -228,6 +234,43 @@ impl Mlp {
     }
 }
 
+/// `c = op(a) op(b) + beta c` for column-major matrices, `op` the transpose when asked.
+fn gemm(a: &DMatrix<f32>, a_t: bool, b: &DMatrix<f32>, b_t: bool, beta: f32, c: &mut DMatrix<f32>) {
+    // (rows, cols, row stride, column stride) of op(x) over x's column-major storage.
+    let view = |x: &DMatrix<f32>, t: bool| {
+        let (r, k) = (x.nrows() as isize, x.ncols() as isize);
+        if t { (k, r, r, 1) } else { (r, k, 1, r) }
+    };
+    let (m, k, rsa, csa) = view(a, a_t);
+    let (k2, n, rsb, csb) = view(b, b_t);
+    assert!(
+        k == k2 && c.nrows() as isize == m && c.ncols() as isize == n,
+        "gemm shapes: {m}x{k} by {k2}x{n} into {}x{}",
+        c.nrows(),
+        c.ncols()
+    );
+    // SAFETY: the shapes were checked above, so every index the strides produce lies inside
+    // the three matrices' storage; `c` is borrowed mutably and cannot alias `a` or `b`.
+    unsafe {
+        matrixmultiply::sgemm(
+            m as usize,
+            k as usize,
+            n as usize,
+            1.0,
+            a.as_ptr(),
+            rsa,
+            csa,
+            b.as_ptr(),
+            rsb,
+            csb,
+            beta,
+            c.as_mut_ptr(),
+            1,
+            m,
+        );
+    }
+}
+
 fn row_sums(m: &DMatrix<f32>, out: &mut DVector<f32>) {
     let rows = m.nrows();
     out.fill(0.0);
@@ -244,7 +287,6 @@ fn row_sums(m: &DMatrix<f32>, out: &mut DVector<f32>) {
 pub struct Activations {
     z: Vec<DMatrix<f32>>,
     a: Vec<DMatrix<f32>>,
-    a_t: Vec<DMatrix<f32>>,
     dz: Vec<DMatrix<f32>>,
 }
 
@@ -258,9 +300,6 @@ impl Activations {
                 .collect(),
             a: (0..layers.saturating_sub(1))
                 .map(|l| DMatrix::zeros(sizes[l + 1], batch))
-                .collect(),
-            a_t: (0..layers.saturating_sub(1))
-                .map(|l| DMatrix::zeros(batch, sizes[l + 1]))
                 .collect(),
             dz: (0..layers)
                 .map(|l| DMatrix::zeros(sizes[l + 1], batch))
