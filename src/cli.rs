@@ -203,13 +203,15 @@ pub struct EvalArgs {
     /// Learner settings, applied to every planner's defaults.
     #[command(flatten)]
     pub learner: LearnerArgs,
-    /// Output folder: results.json, runs.csv, tables.md, figures/ and one folder per run.
+    /// Output folder: results.json, runs.csv, tables.md, figures/, curves.rrd (every run's
+    /// curves for the Rerun viewer) and one folder per run.
     #[arg(long, value_name = "DIR", default_value = "runs/eval")]
     pub out: PathBuf,
     /// Run only the k-th of n slices of the run list (a Slurm array task); see `eval merge`.
     #[arg(long, value_name = "k/n")]
     pub shard: Option<String>,
-    /// Also write each run's Rerun recording (.rrd).
+    /// Also write each run's Rerun recording, DIR/<world>__<algo>__<seed>/run.rrd: the map,
+    /// the training curves, the final Q-map and greedy path (`rerun FILE` opens it).
     #[arg(long)]
     pub rrd: bool,
 }

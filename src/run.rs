@@ -230,8 +230,8 @@ pub fn pretrained_policy(world: &World) -> Result<PathBuf> {
     )
 }
 
-/// The recording of one run, opened at the edge of a command (the main job; `eval --rrd` may
-/// reuse it). A saved log goes to a hidden temporary file beside its target, renamed by
+/// The recording of one run, opened at the edge of a command (the main job, `eval`'s
+/// recordings). A saved log goes to a hidden temporary file beside its target, renamed by
 /// [`Recording::finish`]; dropped unfinished (an error), the file is removed.
 pub struct Recording {
     stream: RecordingStream,
@@ -253,14 +253,15 @@ impl Drop for PendingFile {
 }
 
 impl Recording {
-    /// Opens the log of a run on `world` with the viewer layout `blueprint`.
+    /// Opens a log named `name` (the world, or an eval run) with the viewer layout
+    /// `blueprint`.
     pub fn open(
         target: &LogTarget,
-        world: &World,
+        name: &str,
         blueprint: rerun::blueprint::Blueprint,
     ) -> Result<Recording> {
         let builder = RecordingStreamBuilder::new(viz::APP_ID)
-            .recording_name(world.name.clone())
+            .recording_name(name)
             .with_blueprint(blueprint);
         let (stream, file) = match target {
             LogTarget::Off => (RecordingStream::disabled(), None),
@@ -351,7 +352,7 @@ pub fn run(config: &RunConfig) -> Result<RunOutcome> {
         ),
         PlannerSource::Policy(policy, _) => (vec![policy.config().algo.clone()], viz::SIM_TIME),
     };
-    let recording = Recording::open(&config.log, world, viz::blueprint(&names, timeline))?;
+    let recording = Recording::open(&config.log, &world.name, viz::blueprint(&names, timeline))?;
     let rec = recording.stream();
     viz::log_scene(rec, world, &grid, &astar)?;
 

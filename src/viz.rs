@@ -80,6 +80,12 @@ fn cell_point(grid: &OccupancyGrid, cell: Cell) -> [f32; 2] {
     map(x, y)
 }
 
+/// Halfway between `color` and white.
+fn pale(color: Color) -> Color {
+    let [r, g, b, _] = color.0.to_array();
+    rgb(r / 2 + 128, g / 2 + 128, b / 2 + 128)
+}
+
 /// The colour of the `index`-th trained planner.
 fn planner_color(index: usize) -> Color {
     PLANNER_COLORS[index % PLANNER_COLORS.len()]
@@ -130,7 +136,37 @@ pub fn blueprint(algos: &[String], timeline: &str) -> Blueprint {
         .with_contents(["/rover/events", "/train/**"]);
     let right = Vertical::new([training.into(), drive.into(), events.into()])
         .with_row_shares([2.0, 2.0, 1.0]);
-    Blueprint::new(Horizontal::new([map_view.into(), right.into()]).with_column_shares([3.0, 2.0]))
+    with_panels(
+        Blueprint::new(
+            Horizontal::new([map_view.into(), right.into()]).with_column_shares([3.0, 2.0]),
+        ),
+        timeline,
+    )
+}
+
+/// The layout of an evaluation sweep's `curves.rrd`: one tab per world, steps per episode
+/// above and return per episode (paper reward) below, every planner's seeds and mean in each.
+pub fn sweep_blueprint(worlds: &[String]) -> Blueprint {
+    let tabs: Vec<ContainerLike> = worlds
+        .iter()
+        .map(|w| {
+            Vertical::new([
+                TimeSeriesView::new(format!("{w}: steps per episode"))
+                    .with_origin(format!("/curves/{w}/steps"))
+                    .into(),
+                TimeSeriesView::new(format!("{w}: return per episode (paper reward)"))
+                    .with_origin(format!("/curves/{w}/return"))
+                    .into(),
+            ])
+            .into()
+        })
+        .collect();
+    with_panels(Blueprint::new(Tabs::new(tabs)), EPISODE)
+}
+
+/// Side panels collapsed and the time panel on `timeline`, for every layout of the product.
+fn with_panels(blueprint: Blueprint, timeline: &str) -> Blueprint {
+    blueprint
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
         // A saved run opens on its end state (full curves, full trail); play rewinds it. The
@@ -288,8 +324,7 @@ pub fn log_training_series(
 ) -> RecordingStreamResult<()> {
     let color = planner_color(index);
     // The second series of a shared plot in a paler shade of the planner's colour.
-    let [r, g, b, _] = color.0.to_array();
-    let pale = rgb(r / 2 + 128, g / 2 + 128, b / 2 + 128);
+    let pale = pale(color);
     for (leaf, name, color) in [
         ("steps", "steps", color),
         ("greedy_path_length", "greedy path length", pale),
@@ -355,6 +390,41 @@ pub fn log_episode(
         scalar("greedy_path_length", len as f64)?;
     }
     Ok(())
+}
+
+/// One curve of an evaluation sweep on the `episode` timeline, at
+/// `curves/<world>/<metric>/<algo>/<series>`: `series` is `seed<k>` (a thin, pale line) or
+/// `mean` (the planner's colour, thick). `algo_index` picks the colour, as in `--algo` order.
+pub fn log_sweep_curve(
+    rec: &RecordingStream,
+    world: &str,
+    metric: &str,
+    (algo, algo_index): (&str, usize),
+    series: &str,
+    values: &[f64],
+) -> RecordingStreamResult<()> {
+    if values.is_empty() {
+        return Ok(());
+    }
+    let path = format!("curves/{world}/{metric}/{algo}/{series}");
+    let color = planner_color(algo_index);
+    let (color, width) = if series == "mean" {
+        (color, 2.5)
+    } else {
+        (pale(color), 0.75)
+    };
+    rec.log_static(
+        path.as_str(),
+        &SeriesLines::new()
+            .with_names([format!("{algo} {series}")])
+            .with_colors([color])
+            .with_widths([width]),
+    )?;
+    rec.send_columns(
+        path.as_str(),
+        [TimeColumn::new_sequence(EPISODE, 1..=values.len() as i64)],
+        Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+    )
 }
 
 /// The policy's view of the map at `episode`: max-Q per free cell as a colour image

@@ -31,10 +31,15 @@ fn sweep_command(args: &EvalArgs) -> Result<()> {
     };
     let results = sweep.run(&options)?;
     println!(
-        "wrote {}: {} runs (shard {}); results.json, runs.csv, tables.md, figures/",
+        "wrote {}: {} runs (shard {}); results.json, runs.csv, tables.md, figures/, curves.rrd{}",
         options.out.display(),
         results.runs.len(),
-        results.sweep.shard
+        results.sweep.shard,
+        if options.rrd {
+            ", run.rrd in each run folder"
+        } else {
+            ""
+        }
     );
     Ok(())
 }
@@ -45,7 +50,7 @@ fn merge_command(args: &EvalMergeArgs) -> Result<()> {
     };
     let results = merge(&args.dirs, out)?;
     println!(
-        "wrote {}: {} runs merged from {} folders; results.json, runs.csv, tables.md, figures/",
+        "wrote {}: {} runs merged from {} folders; results.json, runs.csv, tables.md, figures/, curves.rrd",
         out.display(),
         results.runs.len(),
         args.dirs.len()

@@ -1,7 +1,8 @@
-//! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge, the paper's tables and PNG figures.
+//! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge, the paper's tables, PNG figures and Rerun recordings.
 pub use command::run_command;
 pub use figures::{Curves, FigureNote, PALETTE, write_figures};
 pub use merge::merge;
+pub use recordings::{CURVES_RRD, RUN_RRD};
 pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap, run_dir_name};
 pub use shard::Shard;
 pub use sweep::{Sweep, SweepOptions, parse_algos, write_outputs};
@@ -11,6 +12,7 @@ mod command;
 mod figures;
 mod merge;
 mod paper;
+mod recordings;
 mod results;
 mod shard;
 mod sweep;

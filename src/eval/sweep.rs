@@ -1,6 +1,7 @@
 //! `Sweep`: the validated run list of `rover-sim eval` (worlds x planners x seeds, one slice of
 //! it with `--shard`), run in parallel on a rayon pool, and the files every output folder gets:
-//! one folder per run, `results.json`, `runs.csv`, `figures/` and `tables.md`.
+//! one folder per run (with `--rrd` its `run.rrd`), `results.json`, `runs.csv`, `figures/`,
+//! `curves.rrd` and `tables.md`.
 //! Each run is deterministic for its seed whatever the number of threads: runs share nothing.
 
 use std::ops::ControlFlow;
@@ -12,6 +13,7 @@ use rayon::prelude::*;
 
 use super::Shard;
 use super::figures::{Curves, write_figures};
+use super::recordings::{CURVES_RRD, RUN_RRD, write_curves_rrd, write_run_rrd};
 use super::results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 use super::tables::tables_markdown;
 use crate::cli::{LearnerArgs, episode_progress, write_run_dir};
@@ -152,9 +154,6 @@ impl Sweep {
         if options.jobs == 0 {
             bail!("--jobs 0: need at least one thread");
         }
-        if options.rrd {
-            rrd_unavailable()?;
-        }
         let keys = self.header.shard_keys();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(options.jobs)
@@ -177,7 +176,7 @@ impl Sweep {
         let runs = pool.install(|| {
             keys.par_iter()
                 .map(|&key| {
-                    let report = self.run_one(key, &options.out, &bar)?;
+                    let report = self.run_one(key, options, &bar)?;
                     let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
                     bar.set_message(format!("{finished}/{} runs", keys.len()));
                     let line = run_line(&report);
@@ -199,8 +198,13 @@ impl Sweep {
         Ok(results)
     }
 
-    /// One run: train, summarise, write its folder.
-    fn run_one(&self, key: RunKey, out: &Path, bar: &indicatif::ProgressBar) -> Result<Report> {
+    /// One run: train, summarise, write its folder (and its recording with `--rrd`).
+    fn run_one(
+        &self,
+        key: RunKey,
+        options: &SweepOptions,
+        bar: &indicatif::ProgressBar,
+    ) -> Result<Report> {
         let (world, grid) = &self.worlds[key.world];
         let config = &self.configs[key.algo];
         let (outcome, planner) = train_on_world(world, config, key.seed, |_, _| {
@@ -209,9 +213,12 @@ impl Sweep {
         });
         let mut report = Report::for_world(world, grid);
         report.planner = Some(planner);
-        let dir = out.join(self.header.run_dir_name(key));
+        let dir = options.out.join(self.header.run_dir_name(key));
         write_run_dir(&dir, world, grid, &outcome, &report)
             .with_context(|| format!("cannot write {}", dir.display()))?;
+        if options.rrd {
+            write_run_rrd(&dir.join(RUN_RRD), world, grid, &outcome, key.seed)?;
+        }
         Ok(report)
     }
 }
@@ -242,16 +249,9 @@ fn run_line(report: &Report) -> String {
     )
 }
 
-/// Hook for `--rrd` (each run's `.rrd`, and all curves of a sweep in one `.rrd`): every Rerun
-/// call lives in `crate::viz`, which is not in this build yet. Until it is wired here, the
-/// flag is refused before any training starts rather than silently ignored.
-fn rrd_unavailable() -> Result<()> {
-    bail!("--rrd: Rerun recordings are not in this build yet (crate::viz); run without --rrd")
-}
-
 /// Writes the files of an output folder from `results` and the run folders already in it:
-/// `results.json`, `runs.csv`, `figures/*.png` (curves read back from each run's
-/// `episodes.csv`, so a merge draws exactly what a single run draws) and `tables.md`.
+/// `results.json`, `runs.csv`, `figures/*.png` and `curves.rrd` (curves read back from each
+/// run's `episodes.csv`, so a merge draws exactly what a single run draws) and `tables.md`.
 pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let written = |name: &str| format!("cannot write {}", out.join(name).display());
@@ -265,6 +265,7 @@ pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
         .map(|name| Curves::load(&out.join(name)))
         .collect::<Result<Vec<_>>>()?;
     let notes = write_figures(out, results, &curves)?;
+    write_curves_rrd(out, results, &curves).with_context(|| written(CURVES_RRD))?;
     write_atomically(
         &out.join("tables.md"),
         tables_markdown(results, &notes).as_bytes(),

@@ -130,6 +130,10 @@ fn eval_writes_results_csv_run_folders_and_figures_that_agree() {
         .collect();
     assert_eq!(order, expected);
 
+    // Rerun recordings: the curves of the sweep always, each run's only with --rrd.
+    assert!(dir.join("curves.rrd").metadata().unwrap().len() > 0);
+    assert!(!dir.join("tiny__ddqn__1/run.rrd").exists());
+
     let csv = read(dir.join("runs.csv"));
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -306,6 +310,7 @@ fn merged_shards_equal_the_unsharded_sweep() {
         );
     }
     assert!(merged.join("tables.md").is_file());
+    assert!(merged.join("curves.rrd").is_file());
 }
 
 #[test]

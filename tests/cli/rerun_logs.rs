@@ -443,3 +443,68 @@ fn every_bundled_world_ships_a_policy_that_reaches_its_goal() {
         );
     }
 }
+
+#[test]
+fn eval_writes_each_runs_recording_and_one_of_all_curves() {
+    let Some(bin) = rerun_cli() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let run = rover_sim(&[
+        "eval",
+        "--world",
+        "tiny.ron",
+        "--algo",
+        "ddqn,iddqn",
+        "--seeds",
+        "2",
+        "--episodes",
+        "25",
+        "--jobs",
+        "2",
+        "--rrd",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "eval --rrd: {}", stderr(&run));
+    assert!(stdout(&run).contains("run.rrd"), "{}", stdout(&run));
+
+    let curves = Contents::read(&bin, &out.join("curves.rrd"));
+    for algo in ["ddqn", "iddqn"] {
+        for metric in ["steps", "return"] {
+            for series in ["seed1", "seed2", "mean"] {
+                let entity = format!("/curves/tiny/{metric}/{algo}/{series}");
+                assert_eq!(
+                    curves.count(&entity, "Scalars:scalars"),
+                    25,
+                    "{entity}: one value per episode"
+                );
+            }
+        }
+    }
+
+    let run_log = Contents::read(&bin, &out.join("tiny__iddqn__2/run.rrd"));
+    for entity in [
+        "/world/obstacles",
+        "/grid",
+        "/plan/astar",
+        "/train/iddqn/q_map",
+    ] {
+        assert!(run_log.has(entity), "{entity} is not in run.rrd");
+    }
+    for series in ["steps", "return", "return_paper", "epsilon"] {
+        assert_eq!(
+            run_log.count(&format!("/train/iddqn/{series}"), "Scalars:scalars"),
+            25,
+            "{series}: one value per episode"
+        );
+    }
+    // The recording's curve is the run's episodes.csv.
+    let csv = std::fs::read_to_string(out.join("tiny__iddqn__2/episodes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 26);
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("tiny__iddqn__2"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

@@ -1,0 +1,125 @@
+//! The Rerun recordings of `rover-sim eval`: with `--rrd`, each run's `run.rrd` (its map and
+//! A* path, the training curves on the `episode` timeline, the final Q-map and greedy path),
+//! and always the sweep's `curves.rrd`, the viewer's counterpart of the PNG curves: every
+//! run's steps and return per episode and each planner's mean over seeds. The archetypes
+//! themselves are built in `crate::viz`; this module only decides what goes into which file.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use super::figures::Curves;
+use super::results::Results;
+use crate::env::GridEnv;
+use crate::grid::{OccupancyGrid, shortest_path};
+use crate::rl::TrainOutcome;
+use crate::run::{LogTarget, Recording};
+use crate::viz;
+use crate::world::World;
+
+/// The file name of a run's recording inside its run folder.
+pub const RUN_RRD: &str = "run.rrd";
+/// The file name of a sweep's curves recording in the output folder.
+pub const CURVES_RRD: &str = "curves.rrd";
+
+/// Writes `path`: one trained run as the main job logs its training (no drive).
+pub fn write_run_rrd(
+    path: &Path,
+    world: &World,
+    grid: &OccupancyGrid,
+    outcome: &TrainOutcome,
+    seed: u64,
+) -> Result<()> {
+    let config = outcome.policy.config();
+    let algo = config.algo.clone();
+    let start = grid.cell_at(world.start.0, world.start.1);
+    let goal = grid.cell_at(world.goal.0, world.goal.1);
+    let astar = shortest_path(grid, start, goal).context("validated world has no path")?;
+    let recording = Recording::open(
+        &LogTarget::Save(path.to_path_buf()),
+        &format!("{} {algo} seed {seed}", world.name),
+        viz::blueprint(std::slice::from_ref(&algo), viz::EPISODE),
+    )?;
+    let rec = recording.stream();
+    viz::log_scene(rec, world, grid, &astar)?;
+    viz::log_training_series(rec, &algo, 0, grid)?;
+    viz::log_optimum(rec, astar.len() - 1, outcome.episodes.len())?;
+    for record in &outcome.episodes {
+        viz::log_episode(rec, &algo, record)?;
+    }
+    let env = GridEnv::from_world(world, config.reward);
+    viz::log_q_map(rec, &algo, outcome.episodes.len(), &env, &outcome.policy)?;
+    recording.finish()?;
+    Ok(())
+}
+
+/// Writes `out/curves.rrd` from the runs' curves (`curves[i]` belongs to `results.runs[i]`).
+pub fn write_curves_rrd(out: &Path, results: &Results, curves: &[Curves]) -> Result<()> {
+    let worlds: Vec<String> = results
+        .sweep
+        .worlds
+        .iter()
+        .map(|w| w.name.clone())
+        .collect();
+    let recording = Recording::open(
+        &LogTarget::Save(out.join(CURVES_RRD)),
+        "eval sweep",
+        viz::sweep_blueprint(&worlds),
+    )?;
+    let rec = recording.stream();
+    for world in &worlds {
+        for (algo_index, algo) in results.sweep.algos.iter().enumerate() {
+            let runs: Vec<(u64, &Curves)> = results
+                .runs
+                .iter()
+                .zip(curves)
+                .filter(|(r, _)| r.world == *world)
+                .filter_map(|(r, c)| {
+                    r.planner
+                        .as_ref()
+                        .filter(|p| p.algo == *algo)
+                        .map(|p| (p.seed, c))
+                })
+                .collect();
+            if runs.is_empty() {
+                continue;
+            }
+            type Pick = fn(&Curves) -> &[f64];
+            let metrics: [(&str, Pick); 2] =
+                [("steps", |c| &c.steps), ("return", |c| &c.return_paper)];
+            for (metric, pick) in metrics {
+                for (seed, c) in &runs {
+                    let series = format!("seed{seed}");
+                    viz::log_sweep_curve(rec, world, metric, (algo, algo_index), &series, pick(c))?;
+                }
+                let mean = mean_curve(runs.iter().map(|(_, c)| pick(c)));
+                viz::log_sweep_curve(rec, world, metric, (algo, algo_index), "mean", &mean)?;
+            }
+        }
+    }
+    recording.finish()?;
+    Ok(())
+}
+
+/// The mean of several curves, episode by episode, over the episodes all of them have.
+fn mean_curve<'a>(curves: impl Iterator<Item = &'a [f64]> + Clone) -> Vec<f64> {
+    let count = curves.clone().count();
+    let len = curves.clone().map(<[f64]>::len).min().unwrap_or(0);
+    (0..len)
+        .map(|i| curves.clone().map(|c| c[i]).sum::<f64>() / count as f64)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mean_curve_stops_at_the_shortest_run() {
+        let a = [1.0, 2.0, 3.0];
+        let b = [3.0, 4.0];
+        let mean = mean_curve([&a[..], &b[..]].into_iter());
+        assert_eq!(mean, vec![2.0, 3.0]);
+        assert!(mean_curve(std::iter::empty::<&[f64]>()).is_empty());
+    }
+}
