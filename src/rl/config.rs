@@ -203,15 +203,16 @@ impl LearnerConfig {
             );
         }
         if self.train_frequency == 0
-            || !(self.learning_rate > 0.0)
-            || self.hidden.iter().any(|h| *h == 0)
+            || self.learning_rate.is_nan()
+            || self.learning_rate <= 0.0
+            || self.hidden.contains(&0)
         {
             return bad("train_frequency, learning_rate and hidden widths must be positive");
         }
-        if let Encoding::LocalPatch { k } = self.encoding {
-            if k % 2 == 0 || k == 0 {
-                return bad("local patch side k must be odd");
-            }
+        if let Encoding::LocalPatch { k } = self.encoding
+            && (k % 2 == 0 || k == 0)
+        {
+            return bad("local patch side k must be odd");
         }
         Ok(())
     }

@@ -255,7 +255,7 @@ impl Learner {
 
             // 3. Learn: sample, targets, loss, gradient step, target sync.
             if self.env_steps as usize >= cfg.learning_starts
-                && self.env_steps % cfg.train_frequency as u64 == 0
+                && self.env_steps.is_multiple_of(cfg.train_frequency as u64)
                 && self.replay.len() >= cfg.batch_size
             {
                 loss_sum += self.gradient_step() as f64;
@@ -413,7 +413,7 @@ impl Learner {
         self.replay.update(&self.batch, &self.abs_errors);
 
         self.gradient_steps += 1;
-        if self.gradient_steps % cfg.target_period as u64 == 0 {
+        if self.gradient_steps.is_multiple_of(cfg.target_period as u64) {
             self.previous_target.copy_from(&self.target);
             self.target.copy_from(&self.online);
         }

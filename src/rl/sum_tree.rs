@@ -100,8 +100,8 @@ mod tests {
         #[test]
         fn find_lands_on_a_leaf_with_priority(capacity in 1usize..100, ps in prop::collection::vec(0.0f64..5.0, 100), u in 0.0f64..1.0) {
             let mut tree = SumTree::new(capacity);
-            for i in 0..capacity {
-                tree.set(i, ps[i]);
+            for (i, p) in ps.iter().take(capacity).enumerate() {
+                tree.set(i, *p);
             }
             prop_assume!(tree.total() > 0.0);
             let leaf = tree.find(u * tree.total());
