@@ -38,7 +38,9 @@ run_task() { # k: one shard of the sweep, on the cores Slurm gave the task
     local k="$1"
     read -r -a worlds <<<"${WORLDS:-simple.ron complex.ron}"
     local flags=(--world "${worlds[@]}" --algo "${ALGOS:-all}" --seeds "${SEEDS:-10}"
-        --shard "$k/$tasks" --out "$out/shard-$k")
+        --shard "$k/$tasks" --out "$out/shard-$k"
+        # A requeued (pre-empted) task keeps the runs it finished; same binary, same results.
+        --resume)
     [[ -n "${EPISODES:-}" ]] && flags+=(--episodes "$EPISODES")
     [[ -n "${SLURM_CPUS_PER_TASK:-}" ]] && flags+=(--jobs "$SLURM_CPUS_PER_TASK")
     "$binary" eval "${flags[@]}"

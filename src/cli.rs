@@ -214,6 +214,13 @@ pub struct EvalArgs {
     /// the training curves, the final Q-map and greedy path (`rerun FILE` opens it).
     #[arg(long)]
     pub rrd: bool,
+    /// Keep the runs already finished in DIR (after Ctrl-C, a crash or a pre-empted batch
+    /// job): a run folder whose report.json has this sweep's world, planner config and seed
+    /// (and, with --rrd, its run.rrd) is read back instead of trained again. Runs are
+    /// deterministic, so the results are those of an uninterrupted sweep, as long as the
+    /// binary is the same: after changing the code, start a fresh DIR.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// The subcommands of `eval`.

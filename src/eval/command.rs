@@ -28,6 +28,7 @@ fn sweep_command(args: &EvalArgs) -> Result<()> {
         jobs,
         out: args.out.clone(),
         rrd: args.rrd,
+        resume: args.resume,
     };
     let results = sweep.run(&options)?;
     println!(

@@ -6,7 +6,7 @@
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, anyhow, bail};
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ use super::figures::{Curves, write_figures};
 use super::recordings::{CURVES_RRD, RUN_RRD, write_curves_rrd, write_run_rrd};
 use super::results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 use super::tables::tables_markdown;
-use crate::cli::{LearnerArgs, episode_progress, write_run_dir};
+use crate::cli::{LearnerArgs, episode_progress, interrupted, write_run_dir};
 use crate::grid::OccupancyGrid;
 use crate::report::{Report, write_atomically};
 use crate::rl::{Algo, LearnerConfig, train_on_world};
@@ -39,6 +39,8 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Write each run's Rerun recording.
     pub rrd: bool,
+    /// Read back the runs already finished in `out` instead of training them again.
+    pub resume: bool,
 }
 
 /// Planners from `--algo`: a comma-separated list of names, or `all`.
@@ -173,54 +175,113 @@ impl Sweep {
         let bar = episode_progress(episodes, "eval");
         bar.set_message(format!("0/{} runs", keys.len()));
         let done = AtomicUsize::new(0);
+        let stop = interrupted();
         let runs = pool.install(|| {
             keys.par_iter()
                 .map(|&key| {
-                    let report = self.run_one(key, options, &bar)?;
+                    if stop.load(Ordering::SeqCst) {
+                        return Ok(None);
+                    }
+                    let Some((report, kept)) = self.run_one(key, options, &bar, &stop)? else {
+                        return Ok(None);
+                    };
                     let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
                     bar.set_message(format!("{finished}/{} runs", keys.len()));
-                    let line = run_line(&report);
+                    let mut line = run_line(&report);
+                    if kept {
+                        line.push_str(" (finished earlier; kept by --resume)");
+                    }
                     if bar.is_hidden() {
                         eprintln!("{line}");
                     } else {
                         bar.println(line);
                     }
-                    Ok(report)
+                    Ok(Some(report))
                 })
-                .collect::<Result<Vec<Report>>>()
+                .collect::<Result<Vec<Option<Report>>>>()
         });
         bar.finish_and_clear();
+        let runs = runs?;
+        if stop.load(Ordering::SeqCst) {
+            bail!(
+                "interrupted (Ctrl-C): {} of {} runs finished and are kept in {}; run the same \
+                 command with --resume to continue",
+                runs.iter().flatten().count(),
+                keys.len(),
+                options.out.display()
+            );
+        }
         let results = Results {
             sweep: self.header.clone(),
-            runs: runs?,
+            runs: runs.into_iter().flatten().collect(),
         };
         write_outputs(&options.out, &results)?;
         Ok(results)
     }
 
-    /// One run: train, summarise, write its folder (and its recording with `--rrd`).
+    /// One run: train, summarise, write its folder (and its recording with `--rrd`); or,
+    /// with `--resume`, the finished run already in its folder (then `true`). `None` when
+    /// Ctrl-C (`stop`) cut the training short: nothing of that run is written.
     fn run_one(
         &self,
         key: RunKey,
         options: &SweepOptions,
         bar: &indicatif::ProgressBar,
-    ) -> Result<Report> {
+        stop: &AtomicBool,
+    ) -> Result<Option<(Report, bool)>> {
         let (world, grid) = &self.worlds[key.world];
         let config = &self.configs[key.algo];
+        let dir = options.out.join(self.header.run_dir_name(key));
+        if options.resume
+            && let Some(report) = finished_run(&dir, world, grid, config, key.seed, options.rrd)
+        {
+            bar.inc(config.episodes as u64);
+            return Ok(Some((report, true)));
+        }
         let (outcome, planner) = train_on_world(world, config, key.seed, |_, _| {
             bar.inc(1);
-            ControlFlow::Continue(())
+            if stop.load(Ordering::SeqCst) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
         });
+        if outcome.stopped_early {
+            return Ok(None);
+        }
         let mut report = Report::for_world(world, grid);
         report.planner = Some(planner);
-        let dir = options.out.join(self.header.run_dir_name(key));
         write_run_dir(&dir, world, grid, &outcome, &report)
             .with_context(|| format!("cannot write {}", dir.display()))?;
         if options.rrd {
             write_run_rrd(&dir.join(RUN_RRD), world, grid, &outcome, key.seed)?;
         }
-        Ok(report)
+        Ok(Some((report, false)))
     }
+}
+
+/// The report of a run folder that holds a finished run of exactly this world, config and
+/// seed (`report.json` is the last file a run writes), or `None` to train it.
+fn finished_run(
+    dir: &Path,
+    world: &World,
+    grid: &OccupancyGrid,
+    config: &LearnerConfig,
+    seed: u64,
+    rrd: bool,
+) -> Option<Report> {
+    if rrd && !dir.join(RUN_RRD).is_file() {
+        return None;
+    }
+    let text = std::fs::read_to_string(dir.join("report.json")).ok()?;
+    let stored: Report = serde_json::from_str(&text).ok()?;
+    let planner = stored.planner.as_ref()?;
+    let same_world = Report {
+        planner: stored.planner.clone(),
+        ..Report::for_world(world, grid)
+    } == stored;
+    let same_run = planner.seed == seed && planner.config == serde_json::to_value(config).ok()?;
+    (same_world && same_run).then_some(stored)
 }
 
 /// One line per finished run, for the log of a long sweep.

@@ -323,6 +323,83 @@ fn the_number_of_jobs_does_not_change_the_results() {
     );
 }
 
+/// Copies the files of a sweep folder and its run folders (one level deep).
+fn copy_sweep(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            std::fs::create_dir_all(&target).unwrap();
+            for file in std::fs::read_dir(entry.path()).unwrap() {
+                let file = file.unwrap();
+                if file.file_type().unwrap().is_file() {
+                    std::fs::copy(file.path(), target.join(file.file_name())).unwrap();
+                }
+            }
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
+}
+
+/// Runs `eval` with the test sweep's flags plus `extra` into `out`; returns stderr.
+fn eval_stderr(out: &Path, extra: &[&str]) -> String {
+    let mut args = vec![
+        "eval",
+        "--world",
+        "tiny.ron",
+        "--algo",
+        "ddqn,iddqn",
+        "--seeds",
+        "2",
+        "--out",
+    ];
+    args.push(out.to_str().unwrap());
+    args.extend_from_slice(extra);
+    let run = rover_sim(&args);
+    assert_eq!(run.status.code(), Some(0), "{extra:?}: {}", stderr(&run));
+    stderr(&run)
+}
+
+#[test]
+fn resume_keeps_finished_runs_and_trains_the_rest() {
+    let work = tempfile::tempdir().unwrap();
+    let dir = work.path().join("interrupted");
+    copy_sweep(sweep(), &dir);
+    // A run interrupted before its report.json, and a sweep that never wrote its summary.
+    std::fs::remove_file(dir.join("tiny__iddqn__2/report.json")).unwrap();
+    std::fs::remove_file(dir.join("results.json")).unwrap();
+
+    let log = eval_stderr(&dir, &["--episodes", "30", "--resume"]);
+    let kept: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains("kept by --resume"))
+        .collect();
+    assert_eq!(kept.len(), 3, "three finished runs kept:\n{log}");
+    assert!(
+        log.lines()
+            .any(|l| l.contains("iddqn seed 2") && !l.contains("kept")),
+        "the unfinished run is trained again:\n{log}"
+    );
+    assert_eq!(
+        results_without_wall_time(&dir),
+        results_without_wall_time(sweep())
+    );
+    // The kept runs are read back, not retrained: their wall times are the stored ones.
+    let seconds = |d: &Path| -> Vec<f64> {
+        runs(&results(d))
+            .iter()
+            .map(|r| r["planner"]["train_seconds"].as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(seconds(&dir)[..3], seconds(sweep())[..3]);
+
+    // Other settings (here the episode budget) match no stored run: everything is trained.
+    let log = eval_stderr(&dir, &["--episodes", "31", "--resume"]);
+    assert!(!log.contains("kept by --resume"), "{log}");
+}
+
 fn assert_refused(args: &[&str], expect: &str) {
     let out = rover_sim(args);
     let err = stderr(&out);
@@ -403,4 +480,57 @@ fn bad_eval_input_is_one_line_and_exit_code_2() {
         &["eval", "merge", edited.to_str().unwrap(), "--out", out],
         "1 <= k <= n",
     );
+}
+
+#[test]
+fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
+    use std::process::{Command, Stdio};
+    let work = tempfile::tempdir().unwrap();
+    let out = work.path().join("sweep");
+    // One thread, world by world: tiny's two short runs finish, then complex trains for long.
+    let child = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
+        .args([
+            "eval",
+            "--world",
+            "tiny.ron",
+            "complex.ron",
+            "--algo",
+            "ddqn",
+        ])
+        .args(["--seeds", "2", "--episodes", "2000", "--jobs", "1", "--out"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let tiny_done = out.join("tiny__ddqn__2/report.json");
+    let waited = std::time::Instant::now();
+    while !tiny_done.is_file() {
+        assert!(
+            waited.elapsed().as_secs() < 120,
+            "tiny's runs never finished"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let run = child.wait_with_output().unwrap();
+    let err = stderr(&run);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    let last = err.trim_end().lines().last().unwrap_or_default();
+    assert!(
+        last.contains("interrupted (Ctrl-C): 2 of 4 runs finished") && last.contains("--resume"),
+        "{err}"
+    );
+    assert!(
+        !out.join("results.json").exists(),
+        "no summary of a partial sweep"
+    );
+    assert!(out.join("tiny__ddqn__1/report.json").is_file());
+    // The run in training when Ctrl-C came wrote nothing.
+    assert!(!out.join("complex__ddqn__1").exists());
 }
