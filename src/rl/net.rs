@@ -12,8 +12,9 @@
 //! strides standing in for transposes. nalgebra's own `gemm` hands off to it only when every
 //! dimension exceeds 5, and our output layer has 4 rows: on this machine the naive path took
 //! 28 us for the 4x128 by 128x64 forward product against 7.7 us through matrixmultiply, and
-//! 26 us against 3.8 us for the weight gradient (one run, `/tmp` micro-benchmark). With it the
-//! whole batch-64 gradient step went from 196 us to the figure in `benches/learner.rs`'s note.
+//! 26 us against 3.8 us for the weight gradient (one run of a throwaway micro-benchmark). With
+//! it the whole batch-64 gradient step (`cargo bench --bench learner`) went from 196 us to
+//! 78.5 us.
 
 use rand::Rng;
 use rapier2d::na::{DMatrix, DVector};
