@@ -7,13 +7,19 @@ use std::sync::OnceLock;
 
 use serde_json::Value;
 
-use super::{rover_sim, stderr, stdout};
+use super::{ctrl_c, rover_sim, spawn_rover_sim, stderr, stdout};
 
 const ALGOS: [&str; 2] = ["ddqn", "iddqn"];
 const SEEDS: u64 = 2;
 
-/// Runs `eval` on the test sweep into `out` with extra flags; asserts success.
+/// Runs `eval` on the test sweep (30 episodes) into `out` with extra flags; asserts success.
 fn eval_into(out: &Path, extra: &[&str]) {
+    eval_with_episodes(out, "30", extra);
+}
+
+/// Runs `eval` on the test sweep's worlds, planners and seeds with `episodes` and extra flags
+/// into `out`; asserts success and returns stderr.
+fn eval_with_episodes(out: &Path, episodes: &str, extra: &[&str]) -> String {
     let mut args = vec![
         "eval",
         "--world",
@@ -23,7 +29,7 @@ fn eval_into(out: &Path, extra: &[&str]) {
         "--seeds",
         "2",
         "--episodes",
-        "30",
+        episodes,
         "--out",
         out.to_str().unwrap(),
     ];
@@ -35,6 +41,7 @@ fn eval_into(out: &Path, extra: &[&str]) {
         "eval {extra:?}: {}",
         stderr(&run)
     );
+    stderr(&run)
 }
 
 /// The sweep run once with `--jobs 2`, shared by the tests that only read it.
@@ -343,25 +350,6 @@ fn copy_sweep(from: &Path, to: &Path) {
     }
 }
 
-/// Runs `eval` with the test sweep's flags plus `extra` into `out`; returns stderr.
-fn eval_stderr(out: &Path, extra: &[&str]) -> String {
-    let mut args = vec![
-        "eval",
-        "--world",
-        "tiny.ron",
-        "--algo",
-        "ddqn,iddqn",
-        "--seeds",
-        "2",
-        "--out",
-    ];
-    args.push(out.to_str().unwrap());
-    args.extend_from_slice(extra);
-    let run = rover_sim(&args);
-    assert_eq!(run.status.code(), Some(0), "{extra:?}: {}", stderr(&run));
-    stderr(&run)
-}
-
 #[test]
 fn resume_keeps_finished_runs_and_trains_the_rest() {
     let work = tempfile::tempdir().unwrap();
@@ -371,7 +359,7 @@ fn resume_keeps_finished_runs_and_trains_the_rest() {
     std::fs::remove_file(dir.join("tiny__iddqn__2/report.json")).unwrap();
     std::fs::remove_file(dir.join("results.json")).unwrap();
 
-    let log = eval_stderr(&dir, &["--episodes", "30", "--resume"]);
+    let log = eval_with_episodes(&dir, "30", &["--resume"]);
     let kept: Vec<&str> = log
         .lines()
         .filter(|l| l.contains("kept by --resume"))
@@ -396,7 +384,7 @@ fn resume_keeps_finished_runs_and_trains_the_rest() {
     assert_eq!(seconds(&dir)[..3], seconds(sweep())[..3]);
 
     // Other settings (here the episode budget) match no stored run: everything is trained.
-    let log = eval_stderr(&dir, &["--episodes", "31", "--resume"]);
+    let log = eval_with_episodes(&dir, "31", &["--resume"]);
     assert!(!log.contains("kept by --resume"), "{log}");
 }
 
@@ -484,26 +472,26 @@ fn bad_eval_input_is_one_line_and_exit_code_2() {
 
 #[test]
 fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
-    use std::process::{Command, Stdio};
     let work = tempfile::tempdir().unwrap();
     let out = work.path().join("sweep");
+    let out_arg = out.to_str().unwrap();
     // One thread, world by world: tiny's two short runs finish, then complex trains for long.
-    let child = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
-        .args([
-            "eval",
-            "--world",
-            "tiny.ron",
-            "complex.ron",
-            "--algo",
-            "ddqn",
-        ])
-        .args(["--seeds", "2", "--episodes", "2000", "--jobs", "1", "--out"])
-        .arg(&out)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_rover_sim(&[
+        "eval",
+        "--world",
+        "tiny.ron",
+        "complex.ron",
+        "--algo",
+        "ddqn",
+        "--seeds",
+        "2",
+        "--episodes",
+        "2000",
+        "--jobs",
+        "1",
+        "--out",
+        out_arg,
+    ]);
     let tiny_done = out.join("tiny__ddqn__2/report.json");
     let waited = std::time::Instant::now();
     while !tiny_done.is_file() {
@@ -513,12 +501,7 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
         );
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let run = child.wait_with_output().unwrap();
+    let run = ctrl_c(child);
     let err = stderr(&run);
     assert_eq!(run.status.code(), Some(2), "{err}");
     let last = err.trim_end().lines().last().unwrap_or_default();

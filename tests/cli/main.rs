@@ -7,7 +7,7 @@ mod planners;
 mod rerun_logs;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
 
 /// Runs the binary with arguments from the repository root.
 pub fn rover_sim(args: &[&str]) -> Output {
@@ -16,6 +16,27 @@ pub fn rover_sim(args: &[&str]) -> Output {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("the rover-sim binary runs")
+}
+
+/// Starts the binary from the repository root with stdout and stderr captured.
+pub fn spawn_rover_sim(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_rover-sim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the rover-sim binary starts")
+}
+
+/// Sends Ctrl-C (SIGINT) to a running child and waits for its output.
+pub fn ctrl_c(child: Child) -> Output {
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(sent.success(), "kill -INT failed");
+    child.wait_with_output().expect("the child exits")
 }
 
 /// A path inside the repository.

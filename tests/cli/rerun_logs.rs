@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-use super::{repo, rover_sim, stderr, stdout};
+use super::{ctrl_c, repo, rover_sim, spawn_rover_sim, stderr, stdout};
 
 /// The Rerun CLI to check logs with, or `None` when the developer asked to skip.
 fn rerun_cli() -> Option<PathBuf> {
@@ -270,28 +270,17 @@ fn ctrl_c_during_training_still_leaves_a_complete_log() {
     let Some(bin) = rerun_cli() else { return };
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("interrupted.rrd");
-    let child = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
-        .args([
-            "--world",
-            "tiny.ron",
-            "--episodes",
-            "1000000",
-            "--save",
-            rrd.to_str().unwrap(),
-            "--json",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_rover_sim(&[
+        "--world",
+        "tiny.ron",
+        "--episodes",
+        "1000000",
+        "--save",
+        rrd.to_str().unwrap(),
+        "--json",
+    ]);
     std::thread::sleep(std::time::Duration::from_secs(3));
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let out = child.wait_with_output().unwrap();
+    let out = ctrl_c(child);
     let report = json(&out);
     assert!(
         stderr(&out).contains("interrupted after"),
