@@ -3,6 +3,7 @@
 //! the same results, and bad input is one line with exit code 2.
 
 use std::path::{Path, PathBuf};
+use std::process::Output;
 use std::sync::OnceLock;
 
 use serde_json::Value;
@@ -14,12 +15,12 @@ const SEEDS: u64 = 2;
 
 /// Runs `eval` on the test sweep (30 episodes) into `out` with extra flags; asserts success.
 fn eval_into(out: &Path, extra: &[&str]) {
-    eval_with_episodes(out, "30", extra);
+    eval_test_sweep(out, "30", extra);
 }
 
-/// Runs `eval` on the test sweep's worlds, planners and seeds with `episodes` and extra flags
-/// into `out`; asserts success and returns stderr.
-fn eval_with_episodes(out: &Path, episodes: &str, extra: &[&str]) -> String {
+/// Runs `eval` on the test sweep's world, planners and seeds (tiny.ron; ddqn, iddqn; 2) with
+/// `episodes` and extra flags into `out`; asserts success.
+pub fn eval_test_sweep(out: &Path, episodes: &str, extra: &[&str]) -> Output {
     let mut args = vec![
         "eval",
         "--world",
@@ -41,7 +42,7 @@ fn eval_with_episodes(out: &Path, episodes: &str, extra: &[&str]) -> String {
         "eval {extra:?}: {}",
         stderr(&run)
     );
-    stderr(&run)
+    run
 }
 
 /// The sweep run once with `--jobs 2`, shared by the tests that only read it.
@@ -359,7 +360,7 @@ fn resume_keeps_finished_runs_and_trains_the_rest() {
     std::fs::remove_file(dir.join("tiny__iddqn__2/report.json")).unwrap();
     std::fs::remove_file(dir.join("results.json")).unwrap();
 
-    let log = eval_with_episodes(&dir, "30", &["--resume"]);
+    let log = stderr(&eval_test_sweep(&dir, "30", &["--resume"]));
     let kept: Vec<&str> = log
         .lines()
         .filter(|l| l.contains("kept by --resume"))
@@ -384,7 +385,7 @@ fn resume_keeps_finished_runs_and_trains_the_rest() {
     assert_eq!(seconds(&dir)[..3], seconds(sweep())[..3]);
 
     // Other settings (here the episode budget) match no stored run: everything is trained.
-    let log = eval_with_episodes(&dir, "31", &["--resume"]);
+    let log = stderr(&eval_test_sweep(&dir, "31", &["--resume"]));
     assert!(!log.contains("kept by --resume"), "{log}");
 }
 

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
+use super::eval::eval_test_sweep;
 use super::{ctrl_c, repo, rover_sim, spawn_rover_sim, stderr, stdout};
 
 /// The Rerun CLI to check logs with, or `None` when the developer asked to skip.
@@ -438,23 +439,7 @@ fn eval_writes_each_runs_recording_and_one_of_all_curves() {
     let Some(bin) = rerun_cli() else { return };
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sweep");
-    let run = rover_sim(&[
-        "eval",
-        "--world",
-        "tiny.ron",
-        "--algo",
-        "ddqn,iddqn",
-        "--seeds",
-        "2",
-        "--episodes",
-        "25",
-        "--jobs",
-        "2",
-        "--rrd",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(run.status.success(), "eval --rrd: {}", stderr(&run));
+    let run = eval_test_sweep(&out, "25", &["--jobs", "2", "--rrd"]);
     assert!(stdout(&run).contains("run.rrd"), "{}", stdout(&run));
 
     let curves = Contents::read(&bin, &out.join("curves.rrd"));
