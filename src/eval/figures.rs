@@ -366,15 +366,7 @@ pub fn write_figures(out: &Path, results: &Results, curves: &[Curves]) -> Result
             .sweep
             .algos
             .iter()
-            .map(|algo| {
-                let runs = (0..results.runs.len())
-                    .filter(|&i| {
-                        let r = &results.runs[i];
-                        r.world == world.name && r.planner.as_ref().is_some_and(|p| p.algo == *algo)
-                    })
-                    .collect();
-                (algo.as_str(), runs)
-            })
+            .map(|algo| (algo.as_str(), results.run_indices_of(&world.name, algo)))
             .filter(|(_, runs): &(&str, Vec<usize>)| !runs.is_empty())
             .collect();
         if groups.is_empty() {

@@ -70,15 +70,13 @@ pub fn write_curves_rrd(out: &Path, results: &Results, curves: &[Curves]) -> Res
     for world in &worlds {
         for (algo_index, algo) in results.sweep.algos.iter().enumerate() {
             let runs: Vec<(u64, &Curves)> = results
-                .runs
-                .iter()
-                .zip(curves)
-                .filter(|(r, _)| r.world == *world)
-                .filter_map(|(r, c)| {
-                    r.planner
-                        .as_ref()
-                        .filter(|p| p.algo == *algo)
-                        .map(|p| (p.seed, c))
+                .run_indices_of(world, algo)
+                .into_iter()
+                .map(|i| {
+                    (
+                        results.runs[i].planner.as_ref().map_or(0, |p| p.seed),
+                        &curves[i],
+                    )
                 })
                 .collect();
             if runs.is_empty() {

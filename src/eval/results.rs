@@ -219,9 +219,15 @@ impl Results {
         world: &'a str,
         algo: &'a str,
     ) -> impl Iterator<Item = &'a Report> {
-        self.runs
-            .iter()
-            .filter(move |r| r.world == world && r.planner.as_ref().is_some_and(|p| p.algo == algo))
+        self.runs.iter().filter(move |r| is_run_of(r, world, algo))
+    }
+
+    /// Positions in `runs` of one world and planner's reports, in seed order (to pair them
+    /// with what was read from their run folders, such as curves).
+    pub fn run_indices_of(&self, world: &str, algo: &str) -> Vec<usize> {
+        (0..self.runs.len())
+            .filter(|&i| is_run_of(&self.runs[i], world, algo))
+            .collect()
     }
 
     /// `runs.csv`: one row per run with the figures of the tables. Numbers are written exactly
@@ -253,4 +259,8 @@ impl Results {
         }
         csv
     }
+}
+
+fn is_run_of(report: &Report, world: &str, algo: &str) -> bool {
+    report.world == world && report.planner.as_ref().is_some_and(|p| p.algo == algo)
 }
