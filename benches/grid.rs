@@ -8,7 +8,8 @@ use rover_sim::world::World;
 
 fn env_step(c: &mut Criterion) {
     let world = World::resolve("complex.ron").unwrap();
-    let mut env = GridEnv::from_world(&world, RewardPreset::Paper);
+    let task = rover_sim::grid::Task::new(&world).unwrap();
+    let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
     // A fixed pseudo-random action stream, reset when an episode ends.
     let actions: Vec<Action> = (0..4096u32)
         .map(|i| Action::from_index((i.wrapping_mul(2654435761) >> 13) as usize))

@@ -5,14 +5,13 @@ use std::ops::ControlFlow;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rover_sim::env::GridEnv;
-use rover_sim::rl::{Algo, Learner, train_on_world};
-use rover_sim::world::World;
+use rover_sim::grid::Task;
+use rover_sim::rl::{Algo, Learner, train};
 
 fn warmed_learner() -> (Learner, GridEnv) {
-    let world = World::resolve("complex.ron").unwrap();
+    let (_, task) = Task::resolve("complex.ron").unwrap();
     let config = Algo::Iddqn.config();
-    let mut env =
-        GridEnv::from_world(&world, config.reward).with_max_steps(config.max_episode_steps);
+    let mut env = GridEnv::for_task(&task, config.reward).with_max_steps(config.max_episode_steps);
     let mut learner = Learner::new(config, &env, 1);
     for episode in 0..3 {
         learner.run_episode(&mut env, episode);
@@ -35,16 +34,16 @@ fn action_selection(c: &mut Criterion) {
 }
 
 fn full_training(c: &mut Criterion) {
-    let world = World::resolve("complex.ron").unwrap();
+    let (_, task) = Task::resolve("complex.ron").unwrap();
     let config = Algo::Iddqn.config();
     let mut group = c.benchmark_group("train");
     group.sample_size(10);
     group.bench_function("iddqn_complex_defaults", |b| {
         b.iter(|| {
             black_box(
-                train_on_world(&world, &config, 1, |_, _| ControlFlow::Continue(()))
-                    .1
-                    .path_length,
+                train(&task, &config, 1, |_, _| ControlFlow::Continue(()))
+                    .greedy
+                    .moves(),
             )
         })
     });

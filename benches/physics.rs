@@ -5,7 +5,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rover_sim::grid::{OccupancyGrid, shortest_path};
+use rover_sim::grid::Task;
 use rover_sim::sim::{
     ExecuteOptions, Physics, PhysicsConfig, WaypointController, Waypoints, WheelCommand, execute,
 };
@@ -13,14 +13,8 @@ use rover_sim::world::World;
 
 fn complex_path() -> (World, Waypoints) {
     let world = World::resolve("complex.ron").expect("bundled world");
-    let grid = OccupancyGrid::from_world(&world);
-    let cells = shortest_path(
-        &grid,
-        grid.cell_at(world.start.0, world.start.1),
-        grid.cell_at(world.goal.0, world.goal.1),
-    )
-    .expect("validated world has a path");
-    let waypoints = Waypoints::for_world(&world, &grid, &cells);
+    let task = Task::new(&world).expect("validated world has a path");
+    let waypoints = Waypoints::for_world(&world, &task.grid, &task.shortest);
     (world, waypoints)
 }
 

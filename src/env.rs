@@ -1,12 +1,11 @@
 //! `GridEnv`: the paper's grid task (section III) as a Gymnasium-style environment.
-//! Owns the reward presets (SPEC section 3), the cut-off rule as truncation, visited-cell
+//! Owns the reward presets (docs/metrics.md), the cut-off rule as truncation, visited-cell
 //! tracking and the observation encodings the planners choose from. A step is a few array
 //! look-ups and never allocates.
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{Cell, OccupancyGrid};
-use crate::world::World;
+use crate::grid::{Cell, OccupancyGrid, Task};
 
 /// The four moves. `Up` is +row (toward +y).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -96,7 +95,7 @@ impl RewardTable {
     }
 }
 
-/// The reward presets of SPEC section 3.
+/// The reward presets (docs/metrics.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum RewardPreset {
@@ -194,12 +193,9 @@ impl GridEnv {
         env
     }
 
-    /// The environment of a (validated) world.
-    pub fn from_world(world: &World, preset: RewardPreset) -> GridEnv {
-        let grid = OccupancyGrid::from_world(world);
-        let start = grid.cell_at(world.start.0, world.start.1);
-        let goal = grid.cell_at(world.goal.0, world.goal.1);
-        GridEnv::new(grid, start, goal, preset)
+    /// The environment of a task: its grid, start and goal.
+    pub fn for_task(task: &Task, preset: RewardPreset) -> GridEnv {
+        GridEnv::new(task.grid.clone(), task.start, task.goal, preset)
     }
 
     /// Also truncate episodes after `max_steps` steps (0 removes the limit).
@@ -220,6 +216,18 @@ impl GridEnv {
         self.total_reward = 0.0;
         self.steps = 0;
         let i = self.grid.index(self.start);
+        self.visited[i] = self.episode;
+        self.agent
+    }
+
+    /// Starts an episode with the agent on `cell` instead of the start: only `cell` counts as
+    /// visited. This is how a Q-map values every cell as the agent's first arrival there.
+    pub fn place_agent(&mut self, cell: Cell) -> Cell {
+        self.reset(None);
+        let start = self.grid.index(self.start);
+        self.visited[start] = 0;
+        self.agent = cell;
+        let i = self.grid.index(cell);
         self.visited[i] = self.episode;
         self.agent
     }

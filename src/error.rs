@@ -145,7 +145,42 @@ pub enum PolicyError {
         /// World grid (cols, rows).
         world: (usize, usize),
     },
+    /// Writing the file failed (the message names the file).
+    #[error("{0}")]
+    Write(std::io::Error),
     /// Serialisation failed.
     #[error("cannot encode policy: {0}")]
     Format(String),
+}
+
+/// A run folder that cannot be named or written.
+#[derive(Debug, thiserror::Error)]
+pub enum RunDirError {
+    /// A world or planner name that cannot be one path component.
+    #[error(
+        "{what} name \"{name}\" cannot name a run folder (it must be one plain path component)"
+    )]
+    BadName {
+        /// `world` or `planner`.
+        what: &'static str,
+        /// The name, escaped.
+        name: String,
+    },
+    /// The folder could not be created.
+    #[error("cannot create {}: {source}", path.display())]
+    CreateFolder {
+        /// The folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file could not be written (the message names it).
+    #[error("{0}")]
+    Write(std::io::Error),
+    /// The policy file could not be written.
+    #[error(transparent)]
+    Policy(#[from] PolicyError),
+    /// A report could not be encoded.
+    #[error("cannot encode a report: {0}")]
+    Json(#[from] serde_json::Error),
 }

@@ -1,10 +1,12 @@
-//! The JSON report of SPEC section 7: one object per run on stdout with `--json`, and the
+//! The JSON report (docs/report.md): one object per command on stdout with `--json`, and the
 //! record each evaluation run leaves in `results.json`. Keys may be added, never re-meant.
+//! Each part has one constructor; [`Verdict`] is the one wording of how a path did.
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{Cell, OccupancyGrid, shortest_path};
-use crate::world::World;
+use crate::grid::{Cell, Task};
+use crate::rl::{Convergence, GreedyPath, Policy, Trained};
+use crate::sim::Trajectory;
 
 /// The whole report. `grid --json` prints the first six keys only.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,7 +34,7 @@ pub struct Report {
     pub rrd: Option<String>,
 }
 
-/// What training a planner produced (SPEC sections 5 and 7).
+/// What training a planner produced (docs/metrics.md, docs/report.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlannerReport {
     /// Algorithm name (`iddqn`, `ddqn`, ... or `astar`).
@@ -61,7 +63,7 @@ pub struct PlannerReport {
     pub config: serde_json::Value,
 }
 
-/// What driving the path in the physics world produced (SPEC section 6).
+/// What driving the path in the physics world produced (docs/report.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExecutionReport {
     /// Ended within the goal tolerance.
@@ -85,21 +87,48 @@ pub struct ExecutionReport {
     pub config: Option<serde_json::Value>,
 }
 
+/// How a planner's path compares with the A* optimum: the one wording every output uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Reaches the goal in the A* length.
+    Optimal,
+    /// Reaches the goal on a longer path.
+    ReachesGoal,
+    /// Ends elsewhere.
+    MissesGoal,
+}
+
+impl Verdict {
+    /// The verdict of a path that does (not) reach the goal and is (not) optimal.
+    pub fn of(reached_goal: bool, optimal: bool) -> Verdict {
+        match (reached_goal, optimal) {
+            (true, true) => Verdict::Optimal,
+            (true, false) => Verdict::ReachesGoal,
+            (false, _) => Verdict::MissesGoal,
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Verdict::Optimal => "optimal",
+            Verdict::ReachesGoal => "reaches the goal",
+            Verdict::MissesGoal => "does not reach the goal",
+        })
+    }
+}
+
 impl Report {
-    /// The grid part of the report (the first six keys) for a validated world.
-    pub fn for_world(world: &World, grid: &OccupancyGrid) -> Report {
-        let start = grid.cell_at(world.start.0, world.start.1);
-        let goal = grid.cell_at(world.goal.0, world.goal.1);
-        let shortest = shortest_path(grid, start, goal)
-            .map(|p| p.len() - 1)
-            .unwrap_or(0);
+    /// The grid part of the report (the first six keys) of a world's task.
+    pub fn new(world: &str, task: &Task) -> Report {
         Report {
-            world: world.name.clone(),
-            cols: grid.cols(),
-            rows: grid.rows(),
-            blocked: grid.blocked_count(),
-            obstacle_ratio: grid.obstacle_ratio(),
-            shortest_path: shortest,
+            world: world.to_string(),
+            cols: task.grid.cols(),
+            rows: task.grid.rows(),
+            blocked: task.grid.blocked_count(),
+            obstacle_ratio: task.grid.obstacle_ratio(),
+            shortest_path: task.shortest_moves(),
             planner: None,
             execution: None,
             rrd: None,
@@ -107,21 +136,128 @@ impl Report {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
-/// reader never sees a half-written file and a failed run leaves nothing behind.
-pub fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    std::fs::create_dir_all(dir)?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("out"),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+impl PlannerReport {
+    /// The report of a planner: what it is (`algo`, `config`), how it trained (`episodes`,
+    /// `convergence`, `train_seconds`) and the path it plans.
+    pub fn new(
+        algo: &str,
+        seed: u64,
+        episodes: usize,
+        convergence: Convergence,
+        path: &GreedyPath,
+        train_seconds: f64,
+        config: serde_json::Value,
+    ) -> PlannerReport {
+        PlannerReport {
+            algo: algo.to_string(),
+            seed,
+            episodes,
+            step_convergence_episode: convergence.step_episode,
+            reward_convergence_episode: convergence.reward_episode,
+            avg_reward_after_convergence: convergence.avg_reward_after,
+            path_length: path.moves(),
+            path: path.cells.clone(),
+            reached_goal: path.reached_goal,
+            optimal: path.optimal,
+            train_seconds,
+            config,
+        }
+    }
+
+    /// The report of a finished training run.
+    pub fn trained(run: &Trained, seed: u64) -> serde_json::Result<PlannerReport> {
+        let config = run.outcome.policy.config();
+        Ok(PlannerReport::new(
+            &config.algo,
+            seed,
+            run.outcome.episodes.len(),
+            run.convergence,
+            &run.greedy,
+            run.outcome.train_seconds,
+            serde_json::to_value(config)?,
+        ))
+    }
+
+    /// The report of a saved policy's path (no training here: no convergence figures).
+    pub fn loaded(
+        policy: &Policy,
+        path: &GreedyPath,
+        seed: u64,
+        plan_seconds: f64,
+    ) -> serde_json::Result<PlannerReport> {
+        Ok(PlannerReport::new(
+            &policy.config().algo,
+            seed,
+            policy.config().episodes,
+            Convergence::default(),
+            path,
+            plan_seconds,
+            serde_json::to_value(policy.config())?,
+        ))
+    }
+
+    /// The report of the A* path (`algo` = `astar`, no hyperparameters).
+    pub fn astar(task: &Task, plan_seconds: f64) -> PlannerReport {
+        let path = GreedyPath::judged(task, task.shortest.clone());
+        PlannerReport::new(
+            "astar",
+            0,
+            0,
+            Convergence::default(),
+            &path,
+            plan_seconds,
+            serde_json::json!({}),
+        )
+    }
+
+    /// How the path compares with the optimum.
+    pub fn verdict(&self) -> Verdict {
+        Verdict::of(self.reached_goal, self.optimal)
+    }
+}
+
+impl ExecutionReport {
+    /// The execution part of a drive; `config` holds the settings it ran with.
+    pub fn new(trajectory: &Trajectory, config: Option<serde_json::Value>) -> ExecutionReport {
+        ExecutionReport {
+            reached: trajectory.reached(),
+            collisions: trajectory.collisions(),
+            sim_seconds: trajectory.sim_seconds(),
+            distance_m: trajectory.distance_m(),
+            max_cross_track_m: trajectory.max_cross_track_m(),
+            rms_cross_track_m: trajectory.rms_cross_track_m(),
+            wall_seconds: trajectory.wall_seconds,
+            outcome: trajectory.outcome.as_str().to_string(),
+            config,
+        }
+    }
+}
+
+/// A value as JSON, going through text so that f32 settings read as written (0.02) rather
+/// than widened to f64 (0.019999999552965164).
+pub fn json_as_written<T: Serialize>(value: &T) -> serde_json::Result<serde_json::Value> {
+    serde_json::from_str(&serde_json::to_string(value)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_verdict_wording_follows_reach_and_optimality() {
+        assert_eq!(Verdict::of(true, true).to_string(), "optimal");
+        assert_eq!(Verdict::of(true, false).to_string(), "reaches the goal");
+        assert_eq!(
+            Verdict::of(false, false).to_string(),
+            "does not reach the goal"
+        );
+        // A path that misses the goal is never optimal, whatever the flag says.
+        assert_eq!(Verdict::of(false, true), Verdict::MissesGoal);
+    }
+
+    #[test]
+    fn json_as_written_keeps_f32_settings_short() {
+        let value = json_as_written(&0.02f32).unwrap();
+        assert_eq!(value.to_string(), "0.02");
+    }
 }

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use rapier2d::prelude::Vector;
-use rover_sim::grid::{OccupancyGrid, shortest_path};
+use rover_sim::grid::Task;
+use rover_sim::report::ExecutionReport;
 use rover_sim::sim::{
     ExecuteOptions, Outcome, Physics, PhysicsConfig, Trajectory, WaypointController, Waypoints,
     WheelCommand, execute,
@@ -44,14 +45,8 @@ fn world_files() -> Vec<PathBuf> {
 }
 
 fn astar_waypoints(world: &World) -> Waypoints {
-    let grid = OccupancyGrid::from_world(world);
-    let cells = shortest_path(
-        &grid,
-        grid.cell_at(world.start.0, world.start.1),
-        grid.cell_at(world.goal.0, world.goal.1),
-    )
-    .expect("validated worlds have a path");
-    Waypoints::for_world(world, &grid, &cells)
+    let task = Task::new(world).expect("validated worlds have a path");
+    Waypoints::for_world(world, &task.grid, &task.shortest)
 }
 
 fn drive(world: &World, waypoints: &Waypoints) -> Trajectory {
@@ -198,7 +193,7 @@ fn a_path_straight_through_an_obstacle_ends_collided() {
         last.x < 9.5 - world.rover.radius + 0.02,
         "stopped at the face: {last:?}"
     );
-    assert_eq!(t.report().outcome, "collided");
+    assert_eq!(ExecutionReport::new(&t, None).outcome, "collided");
 }
 
 #[test]
@@ -243,7 +238,7 @@ fn every_world_file_is_driven_to_its_goal_without_contact() {
     for file in world_files() {
         let world = World::load(&file).expect("world file loads");
         let t = drive(&world, &astar_waypoints(&world));
-        let r = t.report();
+        let r = ExecutionReport::new(&t, None);
         println!(
             "{:<14} {:>4} {:>9.4} {:>9.4} {:>8.2} {:>8.2} {:>8.4} {:>8.0}",
             world.name,
@@ -271,7 +266,12 @@ fn smoothed_paths_are_driven_without_contact() {
         assert!(smooth.length() <= path.length() + 1e-3);
         let t = drive(&world, &smooth);
         let name = file.display();
-        assert_eq!(t.outcome, Outcome::Reached, "{name}: {:?}", t.report());
+        assert_eq!(
+            t.outcome,
+            Outcome::Reached,
+            "{name}: {:?}",
+            ExecutionReport::new(&t, None)
+        );
         assert_eq!(t.collisions(), 0, "{name}: {:?}", t.contacts);
     }
 }

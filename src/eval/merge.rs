@@ -10,7 +10,8 @@ use anyhow::{Context, Result, bail};
 use super::Shard;
 use super::results::{Results, RunKey};
 use super::sweep::write_outputs;
-use crate::report::{Report, write_atomically};
+use crate::atomic_write::write_atomically;
+use crate::report::Report;
 
 /// Merges the shard folders `dirs` into `out` (which may be one of them) and returns the
 /// merged results. Refuses shards of different sweeps, missing or repeated shards, and
@@ -129,8 +130,7 @@ fn copy_run_dir(from: &Path, to: &Path) -> Result<()> {
         }
         let bytes = std::fs::read(entry.path())
             .with_context(|| format!("cannot read {}", entry.path().display()))?;
-        write_atomically(&to.join(&name), &bytes)
-            .with_context(|| format!("cannot write {}", to.join(&name).display()))?;
+        write_atomically(&to.join(&name), &bytes)?;
     }
     Ok(())
 }

@@ -1,14 +1,13 @@
-//! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge, the paper's tables, PNG figures and Rerun recordings.
-pub use command::run_command;
+//! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge,
+//! the paper's tables, PNG figures and the sweep's Rerun recordings.
 pub use figures::{Curves, FigureNote, PALETTE, write_figures};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
-pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap, run_dir_name};
-pub use shard::Shard;
-pub use sweep::{Sweep, SweepOptions, parse_algos, write_outputs};
+pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
+pub use shard::{Shard, ShardError};
+pub use sweep::{MAX_JOBS, Sweep, SweepOptions, parse_algos, write_outputs};
 pub use tables::{AlgoSummary, Spread, tables_markdown};
 
-mod command;
 mod figures;
 mod merge;
 mod paper;

@@ -6,15 +6,13 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use super::figures::Curves;
 use super::results::Results;
-use crate::env::GridEnv;
-use crate::grid::{OccupancyGrid, shortest_path};
-use crate::rl::TrainOutcome;
-use crate::run::{LogTarget, Recording};
-use crate::viz;
+use crate::grid::Task;
+use crate::rl::{QMap, Trained};
+use crate::viz::{self, LogTarget, Recording};
 use crate::world::World;
 
 /// The file name of a run's recording inside its run folder.
@@ -26,29 +24,27 @@ pub const CURVES_RRD: &str = "curves.rrd";
 pub fn write_run_rrd(
     path: &Path,
     world: &World,
-    grid: &OccupancyGrid,
-    outcome: &TrainOutcome,
+    task: &Task,
+    trained: &Trained,
     seed: u64,
 ) -> Result<()> {
-    let config = outcome.policy.config();
-    let algo = config.algo.clone();
-    let start = grid.cell_at(world.start.0, world.start.1);
-    let goal = grid.cell_at(world.goal.0, world.goal.1);
-    let astar = shortest_path(grid, start, goal).context("validated world has no path")?;
+    let outcome = &trained.outcome;
+    let algo = outcome.policy.config().algo.clone();
     let recording = Recording::open(
         &LogTarget::Save(path.to_path_buf()),
         &format!("{} {algo} seed {seed}", world.name),
         viz::blueprint(std::slice::from_ref(&algo), viz::EPISODE),
     )?;
     let rec = recording.stream();
-    viz::log_scene(rec, world, grid, &astar)?;
-    viz::log_training_series(rec, &algo, 0, grid)?;
-    viz::log_optimum(rec, astar.len() - 1, outcome.episodes.len())?;
+    viz::log_scene(rec, world, task)?;
+    viz::log_training_series(rec, &algo, 0, &task.grid)?;
+    viz::log_optimum(rec, task.shortest_moves(), outcome.episodes.len())?;
     for record in &outcome.episodes {
         viz::log_episode(rec, &algo, record)?;
     }
-    let env = GridEnv::from_world(world, config.reward);
-    viz::log_q_map(rec, &algo, outcome.episodes.len(), &env, &outcome.policy)?;
+    if let Some(qmap) = QMap::of(&outcome.policy, task) {
+        viz::log_q_map(rec, &algo, outcome.episodes.len(), &task.grid, &qmap)?;
+    }
     recording.finish()?;
     Ok(())
 }

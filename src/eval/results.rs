@@ -1,5 +1,5 @@
-//! `Results`: what `results.json` holds (the sweep that was asked for, and one SPEC section 7
-//! report per run) and its flat view `runs.csv`. The tables and figures are drawn from these
+//! `Results`: what `results.json` holds (the sweep that was asked for, and one JSON report per
+//! run, docs/report.md) and its flat view `runs.csv`. The tables and figures are drawn from these
 //! same structs, so what a table says can always be recomputed from `results.json`.
 
 use std::path::Path;
@@ -8,8 +8,9 @@ use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::Shard;
-use crate::grid::{Cell, OccupancyGrid};
+use crate::grid::{Cell, Task};
 use crate::report::Report;
+use crate::rundir::RunDir;
 use crate::world::World;
 
 /// The contents of `results.json`.
@@ -72,7 +73,8 @@ pub struct WorldMap {
 
 impl WorldMap {
     /// The map of a loaded world; `source` is what the user typed to get it.
-    pub fn new(world: &World, grid: &OccupancyGrid, source: &str) -> WorldMap {
+    pub fn new(world: &World, task: &Task, source: &str) -> WorldMap {
+        let grid = &task.grid;
         let blocked = (0..grid.rows())
             .map(|row| {
                 (0..grid.cols())
@@ -88,9 +90,9 @@ impl WorldMap {
             source: source.to_string(),
             cols: grid.cols(),
             rows: grid.rows(),
-            start: grid.cell_at(world.start.0, world.start.1),
-            goal: grid.cell_at(world.goal.0, world.goal.1),
-            shortest_path: Report::for_world(world, grid).shortest_path,
+            start: task.start,
+            goal: task.goal,
+            shortest_path: task.shortest_moves(),
             blocked,
         }
     }
@@ -110,11 +112,6 @@ impl WorldMap {
             .map(|r| r.bytes().filter(|c| *c == b'#').count())
             .sum()
     }
-}
-
-/// The folder of a run inside an output folder: `<world>__<algo>__<seed>`, as `train` names it.
-pub fn run_dir_name(world: &str, algo: &str, seed: u64) -> String {
-    format!("{world}__{algo}__{seed}")
 }
 
 /// One run of a sweep: which world (by position in the header), planner and seed.
@@ -155,7 +152,7 @@ impl SweepHeader {
 
     /// The folder name of a run: `<world>__<algo>__<seed>`.
     pub fn run_dir_name(&self, key: RunKey) -> String {
-        run_dir_name(
+        RunDir::name(
             &self.worlds[key.world].name,
             &self.algos[key.algo],
             key.seed,
@@ -203,7 +200,7 @@ impl Results {
                     .planner
                     .as_ref()
                     .map_or(("", 0), |p| (p.algo.as_str(), p.seed));
-                run_dir_name(&r.world, algo, seed)
+                RunDir::name(&r.world, algo, seed)
             })
             .collect()
     }

@@ -21,9 +21,9 @@ impl Shard {
     pub const WHOLE: Shard = Shard { index: 1, count: 1 };
 
     /// Slice `index` of `count`, if 1 <= index <= count.
-    pub fn new(index: usize, count: usize) -> Result<Shard, String> {
+    pub fn new(index: usize, count: usize) -> Result<Shard, ShardError> {
         if index == 0 || count == 0 || index > count {
-            return Err(format!("shard {index}/{count}: need 1 <= k <= n"));
+            return Err(ShardError(format!("{index}/{count}")));
         }
         Ok(Shard { index, count })
     }
@@ -47,16 +47,21 @@ impl Shard {
 }
 
 impl FromStr for Shard {
-    type Err = String;
+    type Err = ShardError;
 
-    fn from_str(text: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard {text}: expected k/n with 1 <= k <= n, e.g. 2/8");
+    fn from_str(text: &str) -> Result<Shard, ShardError> {
+        let bad = || ShardError(text.to_string());
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
         let index: usize = k.trim().parse().map_err(|_| bad())?;
         let count: usize = n.trim().parse().map_err(|_| bad())?;
         Shard::new(index, count).map_err(|_| bad())
     }
 }
+
+/// A shard that is not `k/n` with 1 <= k <= n.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("--shard {0}: expected k/n with 1 <= k <= n, e.g. 2/8")]
+pub struct ShardError(pub String);
 
 impl fmt::Display for Shard {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

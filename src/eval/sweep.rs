@@ -6,6 +6,7 @@
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -16,16 +17,21 @@ use super::figures::{Curves, write_figures};
 use super::recordings::{CURVES_RRD, RUN_RRD, write_curves_rrd, write_run_rrd};
 use super::results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 use super::tables::tables_markdown;
-use crate::cli::{LearnerArgs, episode_progress, interrupted, write_run_dir};
-use crate::grid::OccupancyGrid;
-use crate::report::{Report, write_atomically};
-use crate::rl::{Algo, LearnerConfig, train_on_world};
+use crate::atomic_write::write_atomically;
+use crate::grid::Task;
+use crate::report::{PlannerReport, Report};
+use crate::rl::{Algo, LearnerConfig, train};
+use crate::rundir::RunDir;
 use crate::world::World;
+
+/// The most threads a sweep starts (`--jobs`): far above any machine this runs on, far below
+/// what would exhaust the process's threads.
+pub const MAX_JOBS: usize = 256;
 
 /// A sweep ready to run: loaded worlds, one validated learner config per planner, the header
 /// that goes into `results.json`.
 pub struct Sweep {
-    worlds: Vec<(World, OccupancyGrid)>,
+    worlds: Vec<(World, Task)>,
     configs: Vec<LearnerConfig>,
     header: SweepHeader,
 }
@@ -41,6 +47,10 @@ pub struct SweepOptions {
     pub rrd: bool,
     /// Read back the runs already finished in `out` instead of training them again.
     pub resume: bool,
+    /// Set (by Ctrl-C or SIGTERM) to stop: runs in training end within an episode.
+    pub stop: Arc<AtomicBool>,
+    /// Advanced by one per trained episode (hidden when stderr is not a terminal).
+    pub progress: indicatif::ProgressBar,
 }
 
 /// Planners from `--algo`: a comma-separated list of names, or `all`.
@@ -89,9 +99,9 @@ impl Sweep {
     /// input fails at once with one line.
     pub fn new(
         world_args: &[String],
-        algos: &[Algo],
+        configs: Vec<LearnerConfig>,
         seeds: u64,
-        learner: &LearnerArgs,
+        flags: LearnerFlags,
         shard: Shard,
     ) -> Result<Sweep> {
         if world_args.is_empty() {
@@ -105,37 +115,26 @@ impl Sweep {
         let mut worlds = Vec::new();
         let mut maps = Vec::new();
         for source in world_args {
-            let world = World::resolve(source)?;
-            if world.name.is_empty() || world.name.contains(['/', '\\']) || world.name == ".." {
-                bail!(
-                    "{source}: world name `{}` cannot name a run folder",
-                    world.name
-                );
-            }
+            let (world, task) = Task::resolve(source)?;
+            RunDir::check_component("world", &world.name).with_context(|| source.clone())?;
             if maps.iter().any(|m: &WorldMap| m.name == world.name) {
                 bail!(
                     "{source}: another --world is also named `{}` (run folders would collide)",
                     world.name
                 );
             }
-            let grid = OccupancyGrid::from_world(&world);
-            maps.push(WorldMap::new(&world, &grid, source));
-            worlds.push((world, grid));
+            maps.push(WorldMap::new(&world, &task, source));
+            worlds.push((world, task));
         }
-        let configs = algos
-            .iter()
-            .map(|&a| learner.config(a))
-            .collect::<Result<Vec<_>>>()?;
+        if configs.is_empty() {
+            bail!("no planners to evaluate");
+        }
         let header = SweepHeader {
             version: env!("CARGO_PKG_VERSION").to_string(),
             worlds: maps,
-            algos: algos.iter().map(|a| a.name().to_string()).collect(),
+            algos: configs.iter().map(|c| c.algo.clone()).collect(),
             seeds,
-            flags: LearnerFlags {
-                episodes: learner.episodes,
-                reward: learner.reward.map(|r| r.name().to_string()),
-                set: learner.overrides.clone(),
-            },
+            flags,
             shard,
         };
         Ok(Sweep {
@@ -153,8 +152,8 @@ impl Sweep {
     /// Trains this sweep's runs (its shard's) on `options.jobs` threads, writes every output
     /// file into `options.out` and returns the results. Progress goes to stderr.
     pub fn run(&self, options: &SweepOptions) -> Result<Results> {
-        if options.jobs == 0 {
-            bail!("--jobs 0: need at least one thread");
+        if !(1..=MAX_JOBS).contains(&options.jobs) {
+            bail!("--jobs {}: must be between 1 and {MAX_JOBS}", options.jobs);
         }
         let keys = self.header.shard_keys();
         let pool = rayon::ThreadPoolBuilder::new()
@@ -172,17 +171,18 @@ impl Sweep {
             options.out.display()
         );
         let episodes: usize = keys.iter().map(|k| self.configs[k.algo].episodes).sum();
-        let bar = episode_progress(episodes, "eval");
+        let bar = &options.progress;
+        bar.set_length(episodes as u64);
         bar.set_message(format!("0/{} runs", keys.len()));
         let done = AtomicUsize::new(0);
-        let stop = interrupted();
+        let stop = &options.stop;
         let runs = pool.install(|| {
             keys.par_iter()
                 .map(|&key| {
                     if stop.load(Ordering::SeqCst) {
                         return Ok(None);
                     }
-                    let Some((report, kept)) = self.run_one(key, options, &bar, &stop)? else {
+                    let Some((report, kept)) = self.run_one(key, options, bar, stop)? else {
                         return Ok(None);
                     };
                     let finished = done.fetch_add(1, Ordering::SeqCst) + 1;
@@ -229,16 +229,16 @@ impl Sweep {
         bar: &indicatif::ProgressBar,
         stop: &AtomicBool,
     ) -> Result<Option<(Report, bool)>> {
-        let (world, grid) = &self.worlds[key.world];
+        let (world, task) = &self.worlds[key.world];
         let config = &self.configs[key.algo];
-        let dir = options.out.join(self.header.run_dir_name(key));
+        let dir = RunDir::under(&options.out, &world.name, &config.algo, key.seed)?;
         if options.resume
-            && let Some(report) = finished_run(&dir, world, grid, config, key.seed, options.rrd)
+            && let Some(report) = finished_run(&dir, world, task, config, key.seed, options.rrd)
         {
             bar.inc(config.episodes as u64);
             return Ok(Some((report, true)));
         }
-        let (outcome, planner) = train_on_world(world, config, key.seed, |_, _| {
+        let trained = train(task, config, key.seed, |_, _| {
             bar.inc(1);
             if stop.load(Ordering::SeqCst) {
                 ControlFlow::Break(())
@@ -246,15 +246,14 @@ impl Sweep {
                 ControlFlow::Continue(())
             }
         });
-        if outcome.stopped_early {
+        if trained.outcome.stopped_early {
             return Ok(None);
         }
-        let mut report = Report::for_world(world, grid);
-        report.planner = Some(planner);
-        write_run_dir(&dir, world, grid, &outcome, &report)
-            .with_context(|| format!("cannot write {}", dir.display()))?;
+        let mut report = Report::new(&world.name, task);
+        report.planner = Some(PlannerReport::trained(&trained, key.seed)?);
+        dir.write(&trained.outcome, &report, task.grid_size())?;
         if options.rrd {
-            write_run_rrd(&dir.join(RUN_RRD), world, grid, &outcome, key.seed)?;
+            write_run_rrd(&dir.path().join(RUN_RRD), world, task, &trained, key.seed)?;
         }
         Ok(Some((report, false)))
     }
@@ -263,22 +262,21 @@ impl Sweep {
 /// The report of a run folder that holds a finished run of exactly this world, config and
 /// seed (`report.json` is the last file a run writes), or `None` to train it.
 fn finished_run(
-    dir: &Path,
+    dir: &RunDir,
     world: &World,
-    grid: &OccupancyGrid,
+    task: &Task,
     config: &LearnerConfig,
     seed: u64,
     rrd: bool,
 ) -> Option<Report> {
-    if rrd && !dir.join(RUN_RRD).is_file() {
+    if rrd && !dir.path().join(RUN_RRD).is_file() {
         return None;
     }
-    let text = std::fs::read_to_string(dir.join("report.json")).ok()?;
-    let stored: Report = serde_json::from_str(&text).ok()?;
+    let stored = dir.finished_report()?;
     let planner = stored.planner.as_ref()?;
     let same_world = Report {
         planner: stored.planner.clone(),
-        ..Report::for_world(world, grid)
+        ..Report::new(&world.name, task)
     } == stored;
     let same_run = planner.seed == seed && planner.config == serde_json::to_value(config).ok()?;
     (same_world && same_run).then_some(stored)
@@ -291,19 +289,13 @@ fn run_line(report: &Report) -> String {
     };
     let episode = |e: Option<usize>| e.map_or("none".into(), |e| e.to_string());
     format!(
-        "{} {} seed {}: path {} moves (A* {}{}), step convergence {}, reward convergence {}, {:.1} s",
+        "{} {} seed {}: path {} moves (A* {}, {}), step convergence {}, reward convergence {}, {:.1} s",
         report.world,
         p.algo,
         p.seed,
         p.path_length,
         report.shortest_path,
-        if p.optimal {
-            ", optimal"
-        } else if p.reached_goal {
-            ""
-        } else {
-            ", goal not reached"
-        },
+        p.verdict(),
         episode(p.step_convergence_episode),
         episode(p.reward_convergence_episode),
         p.train_seconds
@@ -316,10 +308,8 @@ fn run_line(report: &Report) -> String {
 pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let written = |name: &str| format!("cannot write {}", out.join(name).display());
-    write_atomically(&out.join("results.json"), results.to_json()?.as_bytes())
-        .with_context(|| written("results.json"))?;
-    write_atomically(&out.join("runs.csv"), results.runs_csv().as_bytes())
-        .with_context(|| written("runs.csv"))?;
+    write_atomically(&out.join("results.json"), results.to_json()?.as_bytes())?;
+    write_atomically(&out.join("runs.csv"), results.runs_csv().as_bytes())?;
     let curves = results
         .run_dir_names()
         .iter()
@@ -330,7 +320,6 @@ pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
     write_atomically(
         &out.join("tables.md"),
         tables_markdown(results, &notes).as_bytes(),
-    )
-    .with_context(|| written("tables.md"))?;
+    )?;
     Ok(())
 }

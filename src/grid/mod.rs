@@ -1,7 +1,9 @@
 //! The planner's grid: `OccupancyGrid` rasterised from a world with parry queries,
-//! cell <-> metre conversion, the ASCII map, and A* for the shortest cell path.
+//! cell <-> metre conversion, the ASCII map, A* for the shortest cell path, and `Task`.
 pub use astar::shortest_path;
 pub use occupancy::{Cell, OccupancyGrid};
+pub use task::Task;
 
 mod astar;
 mod occupancy;
+mod task;

@@ -1,5 +1,5 @@
 //! `OccupancyGrid`: which cells of the arena an obstacle (grown by the rover's clearance)
-//! touches, following SPEC section 2: overlap with the cell's open square, and with growth
+//! touches, following docs/world-format.md: overlap with the cell's open square, and with growth
 //! g > 0, distance below g, the arena's walls included. Every geometric test is a parry query.
 
 use rapier2d::parry::math::{Pose, Vector};
@@ -169,7 +169,7 @@ impl OccupancyGrid {
         (self.cell_w, self.cell_h)
     }
 
-    /// How far obstacles were grown before rasterising, in metres (g of SPEC section 2).
+    /// How far obstacles were grown before rasterising, in metres (g of docs/world-format.md).
     pub fn inflation(&self) -> f32 {
         self.inflation
     }

@@ -41,7 +41,7 @@ pub enum ReplayKind {
 pub enum LossKind {
     /// One-step (or n-step) TD error y - Q(s, a).
     Td,
-    /// Module B: e = (1 - alpha)(TQ2 - TQ1) + sign * alpha (TQ1 - BQ2) (SPEC section 4;
+    /// Module B: e = (1 - alpha)(TQ2 - TQ1) + sign * alpha (TQ1 - BQ2) (docs/planners.md;
     /// the paper's formula has sign = -1).
     SecondOrderTd {
         /// Weight alpha between the second-order term and the plain TD term.
@@ -81,9 +81,7 @@ pub struct LearnerConfig {
     pub loss: LossKind,
     /// Action mask of the behaviour policy.
     pub mask: ActionMask,
-    /// Network input. Default one-hot of the cell: with (col, row) coordinates or the whole
-    /// grid no planner reached the goal greedily in SPEC section 3's Stable-Baselines3 runs;
-    /// adding neighbour flags (`one-hot-neighbours`) made our paths 2-40 moves longer.
+    /// Network input. Default one-hot of the cell; adding neighbour flags (`one-hot-neighbours`) made our paths 2-40 moves longer.
     pub encoding: Encoding,
     /// Hidden layer widths of the Q-network. Default one layer of 128: on complex, 128 found
     /// the optimum in 9 of 10 seeds against 8 of 10 for 64.
@@ -184,36 +182,134 @@ impl LearnerConfig {
         self.learning_rate + t * (self.learning_rate_end - self.learning_rate)
     }
 
-    /// Checks values that would make training meaningless.
-    pub fn validate(&self) -> Result<(), String> {
-        let bad = |what: &str| Err(format!("invalid learner config: {what}"));
-        if self.episodes == 0 {
-            return bad("episodes must be at least 1");
+    /// Checks every value, so that a config that passes trains something meaningful and
+    /// cannot size an allocation beyond the limits of [`LIMITS`] (docs/planners.md).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |field: &'static str, rule: &str| {
+            Err(ConfigError {
+                field,
+                rule: rule.to_string(),
+            })
+        };
+        let within = |field: &'static str, value: usize, max: usize| {
+            if value == 0 || value > max {
+                bad(field, &format!("must be between 1 and {max}, got {value}"))
+            } else {
+                Ok(())
+            }
+        };
+        let unit = |field: &'static str, value: f32| {
+            if (0.0..=1.0).contains(&value) {
+                Ok(())
+            } else {
+                bad(field, &format!("must be in [0, 1], got {value}"))
+            }
+        };
+        let positive = |field: &'static str, value: f32| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                bad(
+                    field,
+                    &format!("must be a positive finite number, got {value}"),
+                )
+            }
+        };
+        within("episodes", self.episodes, LIMITS.episodes)?;
+        within("n_step", self.n_step, LIMITS.n_step)?;
+        within("batch_size", self.batch_size, LIMITS.batch_size)?;
+        within("buffer_size", self.buffer_size, LIMITS.buffer_size)?;
+        if self.buffer_size < self.batch_size {
+            return bad("buffer_size", "must be at least batch_size");
         }
-        if !(0.0..=1.0).contains(&self.gamma) {
-            return bad("gamma must be in [0, 1]");
-        }
-        if self.n_step == 0
-            || self.batch_size == 0
-            || self.buffer_size < self.batch_size
-            || self.target_period == 0
-        {
+        within("target_period", self.target_period, usize::MAX)?;
+        within("train_frequency", self.train_frequency, usize::MAX)?;
+        if self.hidden.is_empty() || self.hidden.len() > LIMITS.hidden_layers {
             return bad(
-                "n_step, batch_size and target_period must be >= 1 and buffer_size >= batch_size",
+                "hidden",
+                &format!("needs 1 to {} layers", LIMITS.hidden_layers),
             );
         }
-        if self.train_frequency == 0
-            || self.learning_rate.is_nan()
-            || self.learning_rate <= 0.0
-            || self.hidden.contains(&0)
-        {
-            return bad("train_frequency, learning_rate and hidden widths must be positive");
+        for &width in &self.hidden {
+            within("hidden", width, LIMITS.hidden_width)?;
+        }
+        unit("gamma", self.gamma)?;
+        unit("epsilon_start", self.epsilon_start)?;
+        unit("epsilon_end", self.epsilon_end)?;
+        unit("exploration_fraction", self.exploration_fraction)?;
+        positive("learning_rate", self.learning_rate)?;
+        positive("learning_rate_end", self.learning_rate_end)?;
+        positive("max_grad_norm", self.max_grad_norm)?;
+        if !self.output_init_scale.is_finite() || self.output_init_scale < 0.0 {
+            return bad("output_init_scale", "must be a finite number >= 0");
+        }
+        match self.replay {
+            ReplayKind::Prioritized { alpha, beta0, mu } => {
+                unit("replay.alpha", alpha)?;
+                unit("replay.beta0", beta0)?;
+                positive("replay.mu", mu)?;
+            }
+            ReplayKind::Uniform | ReplayKind::TwoPool => {}
+        }
+        if let LossKind::SecondOrderTd { alpha, sign } = self.loss {
+            unit("loss.alpha", alpha)?;
+            if sign != 1.0 && sign != -1.0 {
+                return bad("loss.sign", &format!("must be 1 or -1, got {sign}"));
+            }
         }
         if let Encoding::LocalPatch { k } = self.encoding
-            && (k % 2 == 0 || k == 0)
+            && (k % 2 == 0 || k > LIMITS.patch_side)
         {
-            return bad("local patch side k must be odd");
+            return bad(
+                "encoding.k",
+                &format!(
+                    "local patch side must be odd and at most {}",
+                    LIMITS.patch_side
+                ),
+            );
         }
         Ok(())
     }
+}
+
+/// The largest values a config may give to what sizes memory, so that no input can make an
+/// allocation overflow or exhaust the machine (a 50k-transition buffer of the default
+/// one-hot 900-cell input takes about 10 MB).
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// Training episodes.
+    pub episodes: usize,
+    /// Replay capacity in transitions.
+    pub buffer_size: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Steps per return.
+    pub n_step: usize,
+    /// Hidden layers.
+    pub hidden_layers: usize,
+    /// Width of a hidden layer.
+    pub hidden_width: usize,
+    /// Side of the local-patch encoding.
+    pub patch_side: usize,
+}
+
+/// The limits every config is checked against.
+pub const LIMITS: Limits = Limits {
+    episodes: 10_000_000,
+    buffer_size: 10_000_000,
+    batch_size: 65_536,
+    n_step: 1_000,
+    hidden_layers: 16,
+    hidden_width: 8_192,
+    patch_side: 63,
+};
+
+/// A learner setting outside what training accepts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid learner config: {field} {rule}")]
+pub struct ConfigError {
+    /// The setting (as named in `--set`).
+    pub field: &'static str,
+    /// What it must be.
+    pub rule: String,
 }

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{ActionMask, LearnerConfig, LossKind, ReplayKind, TargetRule};
 use super::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
-use super::policy::Policy;
+use super::policy::{Policy, argmax, greedy_action};
 use super::replay::{Batch, Replay, ReplayStore, TransitionIn};
 use super::sum_tree::SumTree;
 use crate::env::{Action, GridEnv, RewardPreset};
@@ -454,37 +454,6 @@ pub(crate) fn sample_error(loss: LossKind, tq2: f32, tq1: Option<f32>, q_sa: f32
 enum Which {
     Current,
     Next,
-}
-
-/// Index of the largest value (the first on ties).
-pub(crate) fn argmax(values: impl Iterator<Item = f32>) -> usize {
-    let mut best = (0, f32::NEG_INFINITY);
-    for (i, v) in values.enumerate() {
-        if v > best.1 {
-            best = (i, v);
-        }
-    }
-    best.0
-}
-
-/// The greedy action among those `allowed`; the unmasked greedy action when none is.
-pub(crate) fn greedy_action(
-    net: &Mlp,
-    state: &SparseBatch,
-    act: &mut Activations,
-    allowed: impl Fn(Action) -> bool,
-) -> Action {
-    let q = net.forward(state, act);
-    let mut best: Option<(usize, f32)> = None;
-    for i in 0..4 {
-        if allowed(Action::from_index(i)) && best.is_none_or(|(_, v)| q[(i, 0)] > v) {
-            best = Some((i, q[(i, 0)]));
-        }
-    }
-    Action::from_index(
-        best.map(|b| b.0)
-            .unwrap_or_else(|| argmax(q.column(0).iter().copied())),
-    )
 }
 
 #[cfg(test)]

@@ -1,4 +1,4 @@
-//! The convergence metrics of SPEC section 5, computed from the per-episode records.
+//! The convergence metrics (docs/metrics.md), computed from the per-episode records.
 
 /// First episode (1-based) after which the trailing `window`-episode mean stays within
 /// `max(floor, 0.1 |L_f|)` of `L_f`, the mean of the last 10% of episodes; `None` when the

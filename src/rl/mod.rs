@@ -1,12 +1,15 @@
 //! The deep-RL planners: one learner with composable parts (target rule, replay, n-step,
 //! loss, action mask), the eight presets over it, the Q-network, the replay memories,
-//! convergence metrics and saved policies.
-pub use config::{ActionMask, LearnerConfig, LossKind, ReplayKind, TargetRule};
+//! convergence metrics, whole training runs, Q-maps and saved policies.
+pub use config::{
+    ActionMask, ConfigError, LIMITS, LearnerConfig, Limits, LossKind, ReplayKind, TargetRule,
+};
 pub use learner::{EpisodeRecord, Learner, TrainOutcome};
 pub use metrics::{average_after, reward_convergence, step_convergence};
-pub use policy::Policy;
+pub use policy::{GreedyPath, Policy};
 pub use presets::Algo;
-pub use run::{greedy_path_figures, summarise, train_on_world};
+pub use qmap::QMap;
+pub use train::{Convergence, Trained, train};
 
 mod config;
 mod learner;
@@ -14,6 +17,7 @@ mod metrics;
 pub mod net;
 mod policy;
 mod presets;
+mod qmap;
 pub mod replay;
-mod run;
 pub mod sum_tree;
+mod train;

@@ -2,8 +2,8 @@
 //!
 //! Written here rather than taken from a deep-learning crate because the network is tiny and
 //! overhead dominates: candle measured 520-780 us per batch-64 train step of a 4-128-128-4 net
-//! on this machine against 280-450 us for plain nalgebra (DEVELOPERS.md). All buffers are
-//! allocated once per batch size; a train step allocates nothing. The first layer takes
+//! on this machine against 280-450 us for plain nalgebra (measured while choosing it). All
+//! buffers are allocated once per batch size; a train step allocates nothing. The first layer takes
 //! sparse input (index, value pairs), so one-hot encodings of 900 cells cost one column
 //! gather instead of a 900-wide matrix product, and Adam updates only the first-layer
 //! columns that received gradient (lazy Adam, as TensorFlow's LazyAdam or PyTorch's SparseAdam).

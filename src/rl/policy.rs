@@ -8,15 +8,41 @@ use rapier2d::na::{DMatrix, DVector};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 
 use super::config::{ActionMask, LearnerConfig};
-use super::learner::greedy_action;
 use super::net::{Activations, Mlp, SparseBatch};
 use crate::env::{Action, GridEnv};
 use crate::error::PolicyError;
-use crate::grid::Cell;
+use crate::grid::{Cell, Task};
 
 const META_CONFIG: &str = "rover_sim.config";
 const META_GRID: &str = "rover_sim.grid";
 const META_WORLD: &str = "rover_sim.world";
+
+/// A planner's cell path from the start and how it compares with the task's optimum.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GreedyPath {
+    /// Cells from the start on, `[col, row]` each.
+    pub cells: Vec<Cell>,
+    /// The path ends at the goal.
+    pub reached_goal: bool,
+    /// The path reaches the goal in exactly the A* length.
+    pub optimal: bool,
+}
+
+impl GreedyPath {
+    /// `cells` judged against `task`.
+    pub fn judged(task: &Task, cells: Vec<Cell>) -> GreedyPath {
+        GreedyPath {
+            reached_goal: task.reaches_goal(&cells),
+            optimal: task.is_optimal(&cells),
+            cells,
+        }
+    }
+
+    /// Moves in the path.
+    pub fn moves(&self) -> usize {
+        self.cells.len().saturating_sub(1)
+    }
+}
 
 /// A Q-network policy with its training config.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,13 +114,9 @@ impl Policy {
         path
     }
 
-    /// Refuses an environment of another grid size than the policy was trained on.
-    pub fn check_fits(
-        &self,
-        env: &GridEnv,
-        trained_grid: (usize, usize),
-    ) -> Result<(), PolicyError> {
-        let here = (env.grid().cols(), env.grid().rows());
+    /// Refuses a task on a grid of another size than the policy was trained on.
+    pub fn check_fits(&self, task: &Task, trained_grid: (usize, usize)) -> Result<(), PolicyError> {
+        let here = (task.grid.cols(), task.grid.rows());
         if here != trained_grid {
             return Err(PolicyError::GridMismatch {
                 policy: trained_grid,
@@ -104,12 +126,14 @@ impl Policy {
         Ok(())
     }
 
+    /// The greedy rollout on `task` from its start, judged against the task's A* optimum.
+    pub fn greedy_on(&self, task: &Task) -> GreedyPath {
+        let mut env = GridEnv::for_task(task, self.config.reward);
+        GreedyPath::judged(task, self.greedy_path(&mut env))
+    }
+
     /// Saves the policy as safetensors with its config, grid size and world in the metadata.
     pub fn save(&self, path: &Path, grid: (usize, usize), world: &str) -> Result<(), PolicyError> {
-        let io = |e: std::io::Error| PolicyError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        };
         let mut tensors = Vec::new();
         let mut bytes: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for l in 0..self.net.layers() {
@@ -136,7 +160,7 @@ impl Policy {
         meta.insert(META_WORLD.to_string(), world.to_string());
         let out = safetensors::serialize(tensors, Some(meta))
             .map_err(|e| PolicyError::Format(e.to_string()))?;
-        crate::report::write_atomically(path, &out).map_err(io)
+        crate::atomic_write::write_atomically(path, &out).map_err(PolicyError::Write)
     }
 
     /// Loads a policy; returns it with the grid size it was trained on.
@@ -208,4 +232,35 @@ fn read_tensor(tensors: &SafeTensors, name: &str, shape: &[usize]) -> Result<Vec
         return Err(format!("tensor {name} holds NaN or infinite values"));
     }
     Ok(values)
+}
+
+/// Index of the largest value (the first on ties).
+pub(crate) fn argmax(values: impl Iterator<Item = f32>) -> usize {
+    let mut best = (0, f32::NEG_INFINITY);
+    for (i, v) in values.enumerate() {
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    best.0
+}
+
+/// The greedy action among those `allowed`; the unmasked greedy action when none is.
+pub(crate) fn greedy_action(
+    net: &Mlp,
+    state: &SparseBatch,
+    act: &mut Activations,
+    allowed: impl Fn(Action) -> bool,
+) -> Action {
+    let q = net.forward(state, act);
+    let mut best: Option<(usize, f32)> = None;
+    for i in 0..4 {
+        if allowed(Action::from_index(i)) && best.is_none_or(|(_, v)| q[(i, 0)] > v) {
+            best = Some((i, q[(i, 0)]));
+        }
+    }
+    Action::from_index(
+        best.map(|b| b.0)
+            .unwrap_or_else(|| argmax(q.column(0).iter().copied())),
+    )
 }

@@ -1,4 +1,4 @@
-//! The eight planners of SPEC section 4 as presets over the learner's parts: each is the
+//! The eight planners (docs/planners.md) as presets over the learner's parts: each is the
 //! default config with its target rule, replay, n-step, loss and action mask set.
 
 use serde::{Deserialize, Serialize};

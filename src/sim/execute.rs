@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 use super::controller::WaypointController;
 use super::physics::{ContactEvent, Physics, PhysicsConfig};
 use super::waypoints::Waypoints;
-use crate::report::ExecutionReport;
 use crate::world::World;
 
 /// How a drive is run.
@@ -209,21 +208,6 @@ impl Trajectory {
     pub fn speed_up(&self) -> f64 {
         self.sim_seconds() / self.wall_seconds.max(1e-9)
     }
-
-    /// The `execution` part of the JSON report.
-    pub fn report(&self) -> ExecutionReport {
-        ExecutionReport {
-            reached: self.reached(),
-            collisions: self.collisions(),
-            sim_seconds: self.sim_seconds(),
-            distance_m: self.distance_m(),
-            max_cross_track_m: self.max_cross_track_m(),
-            rms_cross_track_m: self.rms_cross_track_m(),
-            wall_seconds: self.wall_seconds,
-            outcome: self.outcome.as_str().to_string(),
-            config: None,
-        }
-    }
 }
 
 #[cfg(test)]
@@ -259,14 +243,19 @@ mod tests {
             &ExecuteOptions::default(),
         );
         assert_eq!(drive.outcome, Outcome::Reached);
-        let r = drive.report();
-        assert_eq!(r.outcome, "reached");
-        assert!((r.distance_m - 9.0).abs() < 0.06, "{r:?}");
-        assert!(r.max_cross_track_m < 1e-3, "{r:?}");
-        assert!(r.rms_cross_track_m <= r.max_cross_track_m);
+        assert_eq!(drive.outcome.as_str(), "reached");
+        let (distance, max_ct, rms_ct) = (
+            drive.distance_m(),
+            drive.max_cross_track_m(),
+            drive.rms_cross_track_m(),
+        );
+        assert!((distance - 9.0).abs() < 0.06, "{distance}");
+        assert!(max_ct < 1e-3, "{max_ct}");
+        assert!(rms_ct <= max_ct);
         // 9 m at 1 m/s plus accelerating and braking.
-        assert!(r.sim_seconds > 9.0 && r.sim_seconds < 12.0, "{r:?}");
-        let steps = r.sim_seconds / drive.dt as f64;
+        let seconds = drive.sim_seconds();
+        assert!(seconds > 9.0 && seconds < 12.0, "{seconds}");
+        let steps = seconds / drive.dt as f64;
         assert!((steps - (drive.samples.len() - 1) as f64).abs() < 1e-6);
     }
 

@@ -18,7 +18,7 @@ use crate::world::World;
 /// Physical constants of the execution, with their defaults in units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PhysicsConfig {
-    /// Fixed time step, s (SPEC section 6: 1/60).
+    /// Fixed time step, s (1/60).
     pub dt: f32,
     /// Tyre-ground friction coefficient: caps each wheel's ground force at
     /// `traction * m g / 2`. 0.8 is rubber on dry dirt; it exceeds what `max_wheel_accel`

@@ -1,11 +1,11 @@
-//! Loading a world: read, parse RON, then validate numbers, polygons, cells and reachability.
-//! A world that leaves here is one every later stage can use without further checks.
+//! Loading a world: read, parse RON, then validate numbers, grid sizes, polygons and where the
+//! start and goal lie. What depends on the rasterised grid (start or goal in a blocked cell, an
+//! unreachable goal) is checked where the grid is built, by `grid::Task::new`.
 
 use std::path::{Path, PathBuf};
 
 use super::{Obstacle, World, bundled};
 use crate::error::{WorldError, WorldProblem};
-use crate::grid::{OccupancyGrid, shortest_path};
 
 impl World {
     /// Reads, parses and validates a world file.
@@ -21,15 +21,17 @@ impl World {
         World::from_ron(text, path)
     }
 
-    /// A world from a path, or, when no such file exists, from the bundled worlds by name.
+    /// A world from a path; or, when no such file exists and `name` is a bare file name
+    /// (no folder part), the bundled world of that name. A path with a folder part that does
+    /// not exist is an error, never silently a bundled world.
     pub fn resolve(name: &str) -> Result<World, WorldError> {
         let path = Path::new(name);
         if path.exists() {
             return World::load(path);
         }
-        let file_name = path.file_name().and_then(|n| n.to_str()).unwrap_or(name);
-        match bundled(file_name) {
-            Some(text) => World::from_ron(text, Path::new(&format!("<bundled>/{file_name}"))),
+        let bare = path.components().count() == 1 && path.file_name().is_some();
+        match bundled(name).filter(|_| bare) {
+            Some(text) => World::from_ron(text, Path::new(&format!("<bundled>/{name}"))),
             None => Err(WorldError {
                 path: path.to_path_buf(),
                 problem: WorldProblem::NotFound {
@@ -60,7 +62,8 @@ impl World {
         Ok(world)
     }
 
-    /// Every check of SPEC section 2 after parsing, in the order a reader would fix them.
+    /// Every check of the world format after parsing (docs/world-format.md), in the order a
+    /// reader would fix them.
     pub fn validate(&self) -> Result<(), WorldProblem> {
         self.check_numbers()?;
         for axis in [("cols", self.grid.cols), ("rows", self.grid.rows)] {
@@ -88,33 +91,6 @@ impl World {
                     height,
                 });
             }
-        }
-        let grid = OccupancyGrid::from_world(self);
-        let start = grid.cell_at(self.start.0, self.start.1);
-        let goal = grid.cell_at(self.goal.0, self.goal.1);
-        for (what, (x, y), cell) in [("start", self.start, start), ("goal", self.goal, goal)] {
-            if grid.is_blocked(cell) {
-                let (col, row) = (cell.col as usize, cell.row as usize);
-                return Err(WorldProblem::InBlockedCell {
-                    what,
-                    x,
-                    y,
-                    col,
-                    row,
-                });
-            }
-        }
-        if start == goal {
-            return Err(WorldProblem::StartIsGoal {
-                col: start.col as usize,
-                row: start.row as usize,
-            });
-        }
-        if shortest_path(&grid, start, goal).is_none() {
-            return Err(WorldProblem::Unreachable {
-                start: (start.col as usize, start.row as usize),
-                goal: (goal.col as usize, goal.row as usize),
-            });
         }
         Ok(())
     }

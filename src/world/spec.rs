@@ -1,4 +1,4 @@
-//! The RON schema of SPEC section 2: metres and radians, origin lower-left, x right, y up.
+//! The RON schema of a world (docs/world-format.md): metres and radians, origin lower-left, x right, y up.
 //! Unknown fields are rejected; rover fields and `start_heading` have defaults.
 
 use serde::{Deserialize, Serialize};

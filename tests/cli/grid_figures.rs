@@ -1,7 +1,7 @@
 //! The bundled worlds' figures (regressions) and the rasteriser on each shape kind.
 
 use rover_sim::env::{Action, GridEnv, RewardPreset};
-use rover_sim::grid::{Cell, OccupancyGrid, shortest_path};
+use rover_sim::grid::{Cell, OccupancyGrid, Task, shortest_path};
 use rover_sim::world::{GridSize, Obstacle, World};
 
 use super::{rover_sim, stdout};
@@ -69,8 +69,8 @@ fn bundled_worlds_load_from_any_folder() {
 
 /// Return of the A* path under the paper's rewards.
 fn paper_return_of_shortest_path(world: &str) -> f32 {
-    let world = World::resolve(world).unwrap();
-    let mut env = GridEnv::from_world(&world, RewardPreset::Paper);
+    let (_, task) = Task::resolve(world).unwrap();
+    let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
     let path = shortest_path(env.grid(), env.start(), env.goal()).unwrap();
     env.reset(None);
     let mut total = 0.0;
@@ -237,9 +237,9 @@ fn a_non_square_grid_keeps_columns_and_rows_apart() {
 
 #[test]
 fn same_seed_and_actions_give_the_same_steps() {
-    let world = World::resolve("worlds/complex.ron").unwrap();
+    let (_, task) = Task::resolve("worlds/complex.ron").unwrap();
     let run = || {
-        let mut env = GridEnv::from_world(&world, RewardPreset::Paper);
+        let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
         env.reset(Some(9));
         (0..500)
             .map(|i| env.step(Action::from_index((i * 7 + i / 3) % 4)))

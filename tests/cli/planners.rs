@@ -1,27 +1,28 @@
 //! Planners on small worlds with fixed seeds and small budgets: every algorithm learns the
 //! optimal path on `tiny.ron`, and `train` writes its run folder and JSON report.
 
-use rover_sim::grid::{OccupancyGrid, shortest_path};
-use rover_sim::rl::{Algo, train_on_world};
-use rover_sim::world::World;
+use rover_sim::grid::Task;
+use rover_sim::report::PlannerReport;
+use rover_sim::rl::{Algo, train};
 
 use super::{rover_sim, stderr, stdout};
 
 #[test]
 fn every_algorithm_learns_the_optimal_path_on_tiny() {
-    let world = World::resolve("worlds/tiny.ron").unwrap();
-    let grid = OccupancyGrid::from_world(&world);
-    let start = grid.cell_at(world.start.0, world.start.1);
-    let goal = grid.cell_at(world.goal.0, world.goal.1);
-    let optimum = shortest_path(&grid, start, goal).unwrap().len() - 1;
+    let (_, task) = Task::resolve("worlds/tiny.ron").unwrap();
+    let optimum = task.shortest_moves();
     for algo in Algo::ALL {
         let config = rover_sim::rl::LearnerConfig {
             episodes: 300,
             ..algo.config()
         };
-        let (_, report) = train_on_world(&world, &config, 1, |_, _| {
-            std::ops::ControlFlow::Continue(())
-        });
+        let trained = train(
+            &task,
+            &config,
+            1,
+            |_, _| std::ops::ControlFlow::Continue(()),
+        );
+        let report = PlannerReport::trained(&trained, 1).unwrap();
         assert!(
             report.optimal,
             "{}: path {} moves, optimum {optimum}",

@@ -1,13 +1,14 @@
-//! The `rover-sim eval` command: from what the user typed (the clap structs in `cli`) to a
-//! validated sweep or a merge, and the one summary line on stdout.
+//! `rover-sim eval`: from the flags to a validated sweep (or one shard of it) or a merge of
+//! shards, and the one summary line on stdout.
 
 use anyhow::{Result, bail};
 
-use super::{Shard, Sweep, SweepOptions, merge, parse_algos};
+use crate::cli::progress::{episode_progress, interrupted};
 use crate::cli::{EvalArgs, EvalCommand, EvalMergeArgs};
+use crate::eval::{Shard, Sweep, SweepOptions, merge, parse_algos};
 
 /// Runs `rover-sim eval` (a sweep, or one shard of it) or `rover-sim eval merge`.
-pub fn run_command(args: &EvalArgs) -> Result<()> {
+pub fn eval(args: &EvalArgs) -> Result<()> {
     match &args.command {
         Some(EvalCommand::Merge(merge_args)) => merge_command(merge_args),
         None => sweep_command(args),
@@ -16,11 +17,20 @@ pub fn run_command(args: &EvalArgs) -> Result<()> {
 
 fn sweep_command(args: &EvalArgs) -> Result<()> {
     let shard = match &args.shard {
-        Some(text) => text.parse::<Shard>().map_err(anyhow::Error::msg)?,
+        Some(text) => text.parse::<Shard>()?,
         None => Shard::WHOLE,
     };
-    let algos = parse_algos(&args.algo)?;
-    let sweep = Sweep::new(&args.worlds, &algos, args.seeds, &args.learner, shard)?;
+    let configs = parse_algos(&args.algo)?
+        .into_iter()
+        .map(|algo| args.learner.config(algo))
+        .collect::<Result<Vec<_>>>()?;
+    let sweep = Sweep::new(
+        &args.worlds,
+        configs,
+        args.seeds,
+        args.learner.flags(),
+        shard,
+    )?;
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -29,6 +39,8 @@ fn sweep_command(args: &EvalArgs) -> Result<()> {
         out: args.out.clone(),
         rrd: args.rrd,
         resume: args.resume,
+        stop: interrupted(),
+        progress: episode_progress(0, "eval"),
     };
     let results = sweep.run(&options)?;
     println!(

@@ -1,0 +1,260 @@
+//! What the user can type: the clap structs of every subcommand and their `--help`. Nothing
+//! here is checked beyond what clap parses; `config` turns these into validated configs.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::env::RewardPreset;
+use crate::rl::Algo;
+
+/// Physics-backed rover simulator that plans its path with deep reinforcement learning.
+///
+/// A world file (RON) becomes a rapier2d world and an occupancy grid; a DQN-family planner
+/// learns the grid task, its path is driven by a differential-drive rover, and everything can
+/// be watched in Rerun. `--world` takes a path, or the name of a bundled world
+/// (see `rover-sim worlds`).
+///
+/// With no subcommand it runs the main job (`run`): `rover-sim --world complex.ron`.
+#[derive(Debug, Parser)]
+#[command(
+    name = "rover-sim",
+    version,
+    about,
+    long_about,
+    args_conflicts_with_subcommands = true
+)]
+pub struct Cli {
+    /// What to do (default: `run`).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// The main job's flags, when no subcommand is given.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The main job (the default): train a planner, plan, drive the path, report, log to Rerun.
+    Run(RunArgs),
+    /// Print a world's occupancy grid and its figures (cells, blocked, shortest path).
+    Grid(GridArgs),
+    /// List the worlds bundled into the binary.
+    Worlds,
+    /// Drive a planned path with the rapier2d rover and print the execution report.
+    Drive(DriveArgs),
+    /// Train a planner on a world and save its policy, episodes and report.
+    Train(TrainArgs),
+    /// Load a saved policy and print its greedy cell path.
+    Plan(PlanArgs),
+    /// Train every (world, planner, seed) in parallel; write results, tables and figures.
+    Eval(EvalArgs),
+}
+
+/// Which planner and how to train it: shared by `train`, `run` and `eval`.
+#[derive(Debug, Clone, Args)]
+pub struct LearnerArgs {
+    /// Training episodes (default: the learner's default budget).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Reward preset the agent learns from: `shortest` (default, measured best) or `paper`.
+    #[arg(long, value_enum)]
+    pub reward: Option<RewardPreset>,
+    /// Override any learner hyperparameter, as KEY=JSON (repeatable), e.g.
+    /// `--set gamma=0.95 --set hidden=[128,128] --set 'encoding={"kind":"local-patch","k":5}'`.
+    #[arg(long = "set", value_name = "KEY=JSON")]
+    pub overrides: Vec<String>,
+}
+
+/// `rover-sim run`, also what `rover-sim` does without a subcommand.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// World file (RON). A path that exists is the file read; a bare name with no such file
+    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
+    #[arg(long, default_value = "complex.ron")]
+    pub world: String,
+    /// Planner to train; several, comma-separated, train one after another and are plotted
+    /// side by side; the first one's path is driven.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "iddqn")]
+    pub algo: Vec<Algo>,
+    /// Seed of every random source of the run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Learner settings.
+    #[command(flatten)]
+    pub learner: LearnerArgs,
+    /// Skip training: drive the greedy path of this saved policy (from `train`).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["pretrained", "episodes", "reward", "overrides", "algo"])]
+    pub policy: Option<PathBuf>,
+    /// Skip training: use the policy shipped for the bundled world
+    /// (assets/policies/<world>.safetensors); a full run in seconds.
+    #[arg(long, conflicts_with_all = ["episodes", "reward", "overrides", "algo"])]
+    pub pretrained: bool,
+    /// Smooth the path any-angle before driving it (as `drive --smooth`).
+    #[arg(long)]
+    pub smooth: bool,
+    /// Episodes between Q-map snapshots in the log (default: a twentieth of the episodes).
+    #[arg(long, value_name = "K")]
+    pub q_map_every: Option<usize>,
+    /// Also write each trained planner's run folder (policy, episodes, report) under DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Stream to a new Rerun viewer (the default when a `rerun` executable is on PATH).
+    #[arg(long, group = "log_output")]
+    pub spawn: bool,
+    /// Stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL", group = "log_output")]
+    pub connect: Option<String>,
+    /// Write the log to FILE.rrd (the default, as runs/<world>.rrd, when no viewer is on PATH).
+    #[arg(long, value_name = "FILE.rrd", group = "log_output")]
+    pub save: Option<PathBuf>,
+    /// Log nothing (for timing the pipeline without Rerun).
+    #[arg(long, group = "log_output")]
+    pub no_log: bool,
+    /// Print the report (docs/report.md) as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rover-sim train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// World file (RON). A path that exists is the file read; a bare name with no such file
+    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
+    #[arg(long, default_value = "complex.ron")]
+    pub world: String,
+    /// Planner.
+    #[arg(long, value_enum, default_value = "iddqn")]
+    pub algo: Algo,
+    /// Seed of every random source of the run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Learner settings.
+    #[command(flatten)]
+    pub learner: LearnerArgs,
+    /// Output folder; the run goes to DIR/<world>__<algo>__<seed>/.
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Print the report (docs/report.md) as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rover-sim eval`: a sweep over worlds x planners x seeds 1..=N (or one shard of it), or
+/// `eval merge` of shard outputs.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct EvalArgs {
+    /// `merge`, or nothing to run a sweep.
+    #[command(subcommand)]
+    pub command: Option<EvalCommand>,
+    /// Worlds: files (RON) or bundled names (as for `run --world`), space or comma separated.
+    #[arg(long = "world", value_name = "W", num_args = 1.., value_delimiter = ',')]
+    pub worlds: Vec<String>,
+    /// Planners, comma separated (dqn, ddqn, tls-dqn, ms-ddqn, ecms-ddqn, iddqn-a, iddqn-b, iddqn), or `all`.
+    #[arg(long, value_name = "A,B,...|all", default_value = "all")]
+    pub algo: String,
+    /// Seeds 1..=N for every world and planner.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub seeds: u64,
+    /// Runs trained at once (default: the number of cores); results do not depend on it.
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// Learner settings, applied to every planner's defaults.
+    #[command(flatten)]
+    pub learner: LearnerArgs,
+    /// Output folder: results.json, runs.csv, tables.md, figures/, curves.rrd (every run's
+    /// curves for the Rerun viewer) and one folder per run.
+    #[arg(long, value_name = "DIR", default_value = "runs/eval")]
+    pub out: PathBuf,
+    /// Run only the k-th of n slices of the run list (a Slurm array task); see `eval merge`.
+    #[arg(long, value_name = "k/n")]
+    pub shard: Option<String>,
+    /// Also write each run's Rerun recording, DIR/<world>__<algo>__<seed>/run.rrd: the map,
+    /// the training curves, the final Q-map and greedy path (`rerun FILE` opens it).
+    #[arg(long)]
+    pub rrd: bool,
+    /// Keep the runs already finished in DIR (after Ctrl-C, a crash or a pre-empted batch
+    /// job): a run folder whose report.json has this sweep's world, planner config and seed
+    /// (and, with --rrd, its run.rrd) is read back instead of trained again. Runs are
+    /// deterministic, so the results are those of an uninterrupted sweep, as long as the
+    /// binary is the same: after changing the code, start a fresh DIR.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// The subcommands of `eval`.
+#[derive(Debug, Subcommand)]
+pub enum EvalCommand {
+    /// Merge the outputs of `eval --shard k/n` into the files one unsharded sweep writes.
+    Merge(EvalMergeArgs),
+}
+
+/// `rover-sim eval merge`.
+#[derive(Debug, Args)]
+pub struct EvalMergeArgs {
+    /// The shard output folders (every k of n once).
+    #[arg(value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for the merged output (may be one of the shard folders' parent, or new).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `rover-sim plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// World file (RON). A path that exists is the file read; a bare name with no such file
+    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
+    #[arg(long, default_value = "complex.ron")]
+    pub world: String,
+    /// Policy file written by `train` (policy.safetensors).
+    #[arg(long)]
+    pub policy: PathBuf,
+    /// Print the report with the planner part as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rover-sim grid`.
+#[derive(Debug, Args)]
+pub struct GridArgs {
+    /// World file (RON). A path that exists is the file read; a bare name with no such file
+    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
+    #[arg(long, default_value = "complex.ron")]
+    pub world: String,
+    /// Print one JSON object (world, cols, rows, blocked, obstacle_ratio, shortest_path) instead of the map.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rover-sim drive`.
+#[derive(Debug, Args)]
+pub struct DriveArgs {
+    /// World file (RON). A path that exists is the file read; a bare name with no such file
+    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
+    #[arg(long, default_value = "complex.ron")]
+    pub world: String,
+    /// Where the cell path comes from (default: `policy` with `--policy`, else `astar`).
+    #[arg(long, value_enum)]
+    pub planner: Option<DrivePlanner>,
+    /// Drive the greedy path of this saved policy (from `train`); implies `--planner policy`.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// Smooth the path any-angle (shortcuts proven free by a shape cast of the rover footprint).
+    #[arg(long)]
+    pub smooth: bool,
+    /// Print the JSON report (docs/report.md) with its `execution` part instead of the text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The planners `drive` can take a path from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DrivePlanner {
+    /// The A* shortest path on the occupancy grid.
+    Astar,
+    /// The greedy path of the policy given by `--policy`.
+    Policy,
+}

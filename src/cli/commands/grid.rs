@@ -1,0 +1,48 @@
+//! `rover-sim grid`: a world's occupancy grid as ASCII with its figures, or as JSON.
+
+use std::io::Write;
+
+use anyhow::Result;
+
+use crate::cli::GridArgs;
+use crate::grid::Task;
+use crate::report::Report;
+
+/// Prints the grid of `--world`.
+pub fn grid(args: &GridArgs) -> Result<()> {
+    let (world, task) = Task::resolve(&args.world)?;
+    let report = Report::new(&world.name, &task);
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string(&report)?)?;
+        return Ok(());
+    }
+    let grid = &task.grid;
+    write!(
+        out,
+        "{}",
+        grid.to_ascii(task.start, task.goal, &task.shortest)
+    )?;
+    writeln!(out, "world           {}", report.world)?;
+    writeln!(
+        out,
+        "grid            {} cols x {} rows ({:.2} x {:.2} m cells, obstacles grown by {:.2} m)",
+        report.cols,
+        report.rows,
+        grid.cell_size().0,
+        grid.cell_size().1,
+        grid.inflation()
+    )?;
+    writeln!(
+        out,
+        "blocked cells   {} ({:.1}%)",
+        report.blocked,
+        100.0 * report.obstacle_ratio
+    )?;
+    writeln!(
+        out,
+        "shortest path   {} moves (A*, shown as *)",
+        report.shortest_path
+    )?;
+    Ok(())
+}

@@ -1,0 +1,256 @@
+//! The main job, `rover-sim run` (the default command): one world through the whole product
+//! with every stage logged to Rerun. Stages, in order: validate the flags into a
+//! [`RunConfig`] (world and task, planners or policy, log target) -> open the recording ->
+//! static scene -> train (or load) -> plan -> drive -> report -> close the recording (a saved
+//! log is written to a temporary file and renamed only when the run succeeded).
+
+use std::io::Write;
+use std::ops::ControlFlow;
+use std::sync::atomic::Ordering;
+
+use anyhow::{Context, Result};
+use rerun::RecordingStream;
+
+use crate::cli::RunArgs;
+use crate::cli::config::{PlannerSource, RunConfig};
+use crate::cli::progress::{TrainingProgress, interrupted};
+use crate::plan::{drive, plan_path};
+use crate::report::{PlannerReport, Report};
+use crate::rl::{EpisodeRecord, Learner, LearnerConfig, QMap, Trained, train};
+use crate::rundir::RunDir;
+use crate::viz::{self, Recording};
+
+/// What a finished main job produced.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    /// The report (docs/report.md); its planner is the driven one.
+    pub report: Report,
+    /// Every trained planner's report, in `--algo` order (empty with a saved policy).
+    pub planners: Vec<PlannerReport>,
+    /// Training stopped early by Ctrl-C.
+    pub interrupted: bool,
+}
+
+/// The `--json` object: the report, plus `planners` when several trained.
+#[derive(serde::Serialize)]
+struct RunJson<'a> {
+    #[serde(flatten)]
+    report: &'a Report,
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    planners: &'a [PlannerReport],
+}
+
+/// `rover-sim run`: validate, run, print the report (text, or JSON with `--json`).
+pub fn main_job(args: &RunArgs) -> Result<()> {
+    let config = RunConfig::from_args(args)?;
+    let outcome = run(&config)?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        // Several planners: all their reports follow the driven one's, under `planners`.
+        let planners: &[PlannerReport] = if outcome.planners.len() > 1 {
+            &outcome.planners
+        } else {
+            &[]
+        };
+        let json = RunJson {
+            report: &outcome.report,
+            planners,
+        };
+        writeln!(out, "{}", serde_json::to_string(&json)?)?;
+    } else {
+        write_summary(&mut out, &outcome)?;
+    }
+    Ok(())
+}
+
+/// Runs the validated main job.
+pub fn run(config: &RunConfig) -> Result<RunOutcome> {
+    let (world, task) = (&config.world, &config.task);
+    // Installed before the log opens: Ctrl-C then never kills the process mid-file.
+    interrupted();
+    let (names, timeline) = match &config.planners {
+        PlannerSource::Train(configs) => (
+            configs.iter().map(|c| c.algo.clone()).collect::<Vec<_>>(),
+            viz::EPISODE,
+        ),
+        PlannerSource::Policy(policy) => (vec![policy.config().algo.clone()], viz::SIM_TIME),
+    };
+    let recording = Recording::open(&config.log, &world.name, viz::blueprint(&names, timeline))?;
+    let rec = recording.stream();
+    viz::log_scene(rec, world, task)?;
+
+    let mut report = Report::new(&world.name, task);
+    let (planner, planners, was_interrupted) = match &config.planners {
+        PlannerSource::Train(configs) => {
+            let trained = train_all(rec, config, configs)?;
+            let interrupted_now = trained.iter().any(|t| t.outcome.stopped_early);
+            let planners = trained
+                .iter()
+                .map(|t| PlannerReport::trained(t, config.seed))
+                .collect::<serde_json::Result<Vec<_>>>()?;
+            if let Some(out) = &config.out {
+                for (run, planner) in trained.iter().zip(&planners) {
+                    let mut r = Report::new(&world.name, task);
+                    r.planner = Some(planner.clone());
+                    RunDir::under(out, &world.name, &planner.algo, config.seed)?.write(
+                        &run.outcome,
+                        &r,
+                        task.grid_size(),
+                    )?;
+                }
+            }
+            let first = planners.first().cloned().context("no planner trained")?;
+            (first, planners, interrupted_now)
+        }
+        PlannerSource::Policy(policy) => {
+            let algo = &policy.config().algo;
+            viz::log_training_series(rec, algo, 0, &task.grid)?;
+            if let Some(qmap) = QMap::of(policy, task) {
+                viz::log_q_map(rec, algo, policy.config().episodes, &task.grid, &qmap)?;
+            }
+            let (path, seconds) = plan_path(task, Some(policy));
+            let planner = PlannerReport::loaded(policy, &path, config.seed, seconds)?;
+            (planner, Vec::new(), false)
+        }
+    };
+
+    if !planner.reached_goal {
+        eprintln!(
+            "rover-sim: the {} greedy path does not reach the goal ({} moves); driving it anyway",
+            planner.algo, planner.path_length
+        );
+    }
+    let driven = drive(world, task, &planner.path, config.smooth);
+    viz::log_plan(
+        rec,
+        &task.grid,
+        &planner.algo,
+        &planner.path,
+        &driven.waypoints,
+    )?;
+    viz::log_drive(rec, world, &driven.trajectory)?;
+    report.execution = Some(driven.report()?);
+    report.planner = Some(planner);
+    let saved = recording.finish()?;
+    report.rrd = saved.map(|p| p.display().to_string());
+    Ok(RunOutcome {
+        report,
+        planners,
+        interrupted: was_interrupted,
+    })
+}
+
+/// Trains every planner in turn with a progress bar, logging each episode and a Q-map every
+/// `q_map_every` episodes. Ctrl-C stops the planner in training and skips the rest; what was
+/// trained is kept.
+fn train_all(
+    rec: &RecordingStream,
+    config: &RunConfig,
+    configs: &[LearnerConfig],
+) -> Result<Vec<Trained>> {
+    let (world, task) = (&config.world, &config.task);
+    let stop = interrupted();
+    let longest = configs.iter().map(|c| c.episodes).max().unwrap_or(1);
+    viz::log_optimum(rec, task.shortest_moves(), longest)?;
+    let mut trained = Vec::new();
+    for (index, learner_config) in configs.iter().enumerate() {
+        if stop.load(Ordering::SeqCst) {
+            eprintln!(
+                "rover-sim: interrupted; {} not trained",
+                learner_config.algo
+            );
+            continue;
+        }
+        let algo = learner_config.algo.clone();
+        viz::log_training_series(rec, &algo, index, &task.grid)?;
+        let mut progress =
+            TrainingProgress::new(learner_config.episodes, &format!("{} {algo}", world.name));
+        let mut failure: Option<anyhow::Error> = None;
+        let mut last_map = 0;
+        let log_map =
+            |episode: usize, learner: &Learner| match QMap::of(&learner.policy_view(), task) {
+                Some(qmap) => viz::log_q_map(rec, &algo, episode, &task.grid, &qmap),
+                None => Ok(()),
+            };
+        let observe = |record: &EpisodeRecord, learner: &Learner| {
+            progress.episode(record);
+            let mut logged = viz::log_episode(rec, &algo, record);
+            let stopping = stop.load(Ordering::SeqCst);
+            let last = record.episode == learner_config.episodes || stopping;
+            if logged.is_ok() && (record.episode.is_multiple_of(config.q_map_every) || last) {
+                logged = log_map(record.episode, learner);
+                last_map = record.episode;
+            }
+            if let Err(e) = logged {
+                failure = Some(anyhow::Error::new(e).context("cannot log to Rerun"));
+                return ControlFlow::Break(());
+            }
+            if stopping {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        let run = train(task, learner_config, config.seed, observe);
+        progress.bar.finish_and_clear();
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        if run.outcome.stopped_early {
+            eprintln!(
+                "rover-sim: interrupted after {} episodes of {algo}; driving what was trained",
+                run.outcome.episodes.len()
+            );
+        }
+        if last_map != run.outcome.episodes.len()
+            && let Some(qmap) = QMap::of(&run.outcome.policy, task)
+        {
+            viz::log_q_map(rec, &algo, run.outcome.episodes.len(), &task.grid, &qmap)?;
+        }
+        viz::log_convergence(rec, &PlannerReport::trained(&run, config.seed)?)?;
+        trained.push(run);
+    }
+    Ok(trained)
+}
+
+fn write_summary(out: &mut impl Write, outcome: &RunOutcome) -> Result<()> {
+    let r = &outcome.report;
+    writeln!(
+        out,
+        "world      {} ({} x {} cells, {} blocked, A* {} moves)",
+        r.world, r.cols, r.rows, r.blocked, r.shortest_path
+    )?;
+    let shown: Vec<&PlannerReport> = if outcome.planners.is_empty() {
+        r.planner.iter().collect()
+    } else {
+        outcome.planners.iter().collect()
+    };
+    for p in shown {
+        let convergence = |e: Option<usize>| e.map_or("none".to_string(), |e| e.to_string());
+        writeln!(
+            out,
+            "planner    {}: path {} moves, {}; {} episodes, step convergence {}, reward convergence {}, {:.1} s",
+            p.algo,
+            p.path_length,
+            p.verdict(),
+            p.episodes,
+            convergence(p.step_convergence_episode),
+            convergence(p.reward_convergence_episode),
+            p.train_seconds
+        )?;
+    }
+    if let Some(e) = &r.execution {
+        writeln!(
+            out,
+            "drive      {}, {} collisions, {:.1} s simulated, {:.2} m, max cross-track {:.3} m",
+            e.outcome, e.collisions, e.sim_seconds, e.distance_m, e.max_cross_track_m
+        )?;
+    }
+    if let Some(path) = &r.rrd {
+        writeln!(out, "log        {path} (open it with `rerun {path}`)")?;
+    }
+    if outcome.interrupted {
+        writeln!(out, "note       training was interrupted (Ctrl-C)")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,60 @@
+//! `rover-sim train`: one planner trained on one world with a progress bar, written to its
+//! run folder, with a one-line summary (or the JSON report).
+
+use std::ops::ControlFlow;
+
+use anyhow::Result;
+
+use crate::cli::TrainArgs;
+use crate::cli::progress::{TrainingProgress, interrupted};
+use crate::grid::Task;
+use crate::report::{PlannerReport, Report};
+use crate::rl::{EpisodeRecord, train as train_planner};
+use crate::rundir::RunDir;
+
+/// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
+pub fn train(args: &TrainArgs) -> Result<()> {
+    let (world, task) = Task::resolve(&args.world)?;
+    let config = args.learner.config(args.algo)?;
+    let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
+    let mut progress =
+        TrainingProgress::new(config.episodes, &format!("{} {}", world.name, config.algo));
+    let stop = interrupted();
+    let trained = train_planner(&task, &config, args.seed, |record: &EpisodeRecord, _| {
+        progress.episode(record);
+        if stop.load(std::sync::atomic::Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    progress.bar.finish_and_clear();
+    if trained.outcome.stopped_early {
+        eprintln!(
+            "rover-sim: interrupted after {} episodes; saving what was trained",
+            trained.outcome.episodes.len()
+        );
+    }
+    let planner = PlannerReport::trained(&trained, args.seed)?;
+    let mut report = Report::new(&world.name, &task);
+    let convergence = |e: Option<usize>| e.map_or("none".into(), |e: usize| e.to_string());
+    let summary = format!(
+        "{} on {}: path {} moves (A* {}), {}, step convergence {}, reward convergence {}, {:.1} s",
+        planner.algo,
+        world.name,
+        planner.path_length,
+        report.shortest_path,
+        planner.verdict(),
+        convergence(planner.step_convergence_episode),
+        convergence(planner.reward_convergence_episode),
+        planner.train_seconds
+    );
+    report.planner = Some(planner);
+    dir.write(&trained.outcome, &report, task.grid_size())?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        println!("{summary}\nwrote {}", dir.path().display());
+    }
+    Ok(())
+}

@@ -1,0 +1,30 @@
+//! `rover-sim worlds`: the worlds bundled into the binary, one line each.
+
+use std::io::Write;
+
+use anyhow::Result;
+
+use crate::grid::Task;
+use crate::report::Report;
+use crate::world::BUNDLED;
+
+/// Lists the bundled worlds with their figures.
+pub fn worlds() -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    for (name, _) in BUNDLED {
+        let (world, task) = Task::resolve(name)?;
+        let r = Report::new(&world.name, &task);
+        writeln!(
+            out,
+            "{name:<14} {} x {} m, {} x {} cells, {} blocked ({:.0}%), shortest path {}",
+            world.size.0,
+            world.size.1,
+            r.cols,
+            r.rows,
+            r.blocked,
+            100.0 * r.obstacle_ratio,
+            r.shortest_path
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,216 @@
+//! From what the user typed to validated configs, checked before anything is written: the
+//! learner settings (`--set`, `--episodes`, `--reward`), the world and its task, a saved
+//! policy that must fit the world, the main job's config and where its log goes.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail};
+
+use super::args::{LearnerArgs, RunArgs};
+use crate::eval::LearnerFlags;
+use crate::grid::Task;
+use crate::rl::{Algo, LearnerConfig, Policy};
+use crate::viz::LogTarget;
+use crate::world::World;
+
+impl LearnerArgs {
+    /// The validated config of a planner with these flags applied.
+    pub fn config(&self, algo: Algo) -> Result<LearnerConfig> {
+        let mut value = serde_json::to_value(algo.config())?;
+        for item in &self.overrides {
+            let (key, raw) = item
+                .split_once('=')
+                .with_context(|| format!("--set {item}: expected KEY=JSON"))?;
+            let object = value.as_object_mut().context("config is an object")?;
+            if !object.contains_key(key) {
+                let keys: Vec<&String> = object.keys().collect();
+                bail!("--set {item}: unknown hyperparameter `{key}` (known: {keys:?})");
+            }
+            let parsed = serde_json::from_str(raw)
+                .unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
+            object.insert(key.to_string(), parsed);
+        }
+        let mut config: LearnerConfig =
+            serde_json::from_value(value).map_err(|e| anyhow!("--set: invalid value: {e}"))?;
+        if let Some(episodes) = self.episodes {
+            config.episodes = episodes;
+        }
+        if let Some(reward) = self.reward {
+            config.reward = reward;
+        }
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+impl LearnerArgs {
+    /// The flags as `results.json` records them.
+    pub fn flags(&self) -> LearnerFlags {
+        LearnerFlags {
+            episodes: self.episodes,
+            reward: self.reward.map(|r| r.name().to_string()),
+            set: self.overrides.clone(),
+        }
+    }
+}
+
+/// A saved policy that fits `task`'s grid.
+pub fn load_policy(path: &Path, task: &Task) -> Result<Policy> {
+    let (policy, trained_grid) = Policy::load(path)?;
+    policy.check_fits(task, trained_grid)?;
+    Ok(policy)
+}
+
+/// Where the driven path comes from.
+#[derive(Clone, Debug)]
+pub enum PlannerSource {
+    /// Train these planners one after another; the first one's path is driven.
+    Train(Vec<LearnerConfig>),
+    /// A saved policy.
+    Policy(Box<Policy>),
+}
+
+/// The validated main job: everything `run` needs, checked before anything is written.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    /// The world.
+    pub world: World,
+    /// Its grid task.
+    pub task: Task,
+    /// Seed of every random source.
+    pub seed: u64,
+    /// Planners to train, or the policy to use.
+    pub planners: PlannerSource,
+    /// Episodes between Q-map snapshots.
+    pub q_map_every: usize,
+    /// Smooth the waypoints any-angle before driving.
+    pub smooth: bool,
+    /// Where the Rerun log goes.
+    pub log: LogTarget,
+    /// Where to write each trained planner's run folder, if anywhere.
+    pub out: Option<PathBuf>,
+}
+
+impl RunConfig {
+    /// Turns the typed flags into a checked config: the world loads, the policy loads and fits
+    /// the world's grid, the learner settings are valid and the log target is decided.
+    pub fn from_args(args: &RunArgs) -> Result<RunConfig> {
+        let (world, task) = Task::resolve(&args.world)?;
+        let policy_file = match (&args.policy, args.pretrained) {
+            (Some(path), _) => Some(path.clone()),
+            (None, true) => Some(pretrained_policy(&world)?),
+            (None, false) => None,
+        };
+        let planners = match policy_file {
+            Some(path) => {
+                let policy = load_policy(&path, &task)?;
+                PlannerSource::Policy(Box::new(policy))
+            }
+            None => {
+                let mut configs = Vec::new();
+                for algo in &args.algo {
+                    if configs
+                        .iter()
+                        .any(|c: &LearnerConfig| c.algo == algo.name())
+                    {
+                        bail!("--algo lists {} twice", algo.name());
+                    }
+                    configs.push(args.learner.config(*algo)?);
+                }
+                PlannerSource::Train(configs)
+            }
+        };
+        let episodes = match &planners {
+            PlannerSource::Train(configs) => configs.iter().map(|c| c.episodes).max().unwrap_or(1),
+            PlannerSource::Policy(_) => 1,
+        };
+        let q_map_every = match args.q_map_every {
+            Some(0) => bail!("--q-map-every must be at least 1"),
+            Some(k) => k,
+            None => (episodes / 20).max(1),
+        };
+        let log = if args.spawn {
+            LogTarget::Spawn
+        } else if let Some(url) = &args.connect {
+            LogTarget::Connect(url.clone())
+        } else if let Some(path) = &args.save {
+            LogTarget::Save(path.clone())
+        } else if args.no_log {
+            LogTarget::Off
+        } else if viewer_on_path() {
+            LogTarget::Spawn
+        } else {
+            let path = PathBuf::from("runs").join(format!("{}.rrd", world.name));
+            eprintln!(
+                "rover-sim: no `rerun` viewer on PATH; saving the log to {} (open it with `rerun {}`)",
+                path.display(),
+                path.display()
+            );
+            LogTarget::Save(path)
+        };
+        if let LogTarget::Save(path) = &log
+            && path.is_dir()
+        {
+            bail!("--save {}: is a folder, expected FILE.rrd", path.display());
+        }
+        Ok(RunConfig {
+            world,
+            task,
+            seed: args.seed,
+            planners,
+            q_map_every,
+            smooth: args.smooth,
+            log,
+            out: args.out.clone(),
+        })
+    }
+}
+
+/// Whether an executable named `rerun` is on PATH (what `--spawn` would start).
+fn viewer_on_path() -> bool {
+    let Some(path) = std::env::var_os("PATH") else {
+        return false;
+    };
+    std::env::split_paths(&path).any(|dir| {
+        let candidate = dir.join("rerun");
+        std::fs::metadata(&candidate).is_ok_and(|m| {
+            use std::os::unix::fs::PermissionsExt;
+            m.is_file() && m.permissions().mode() & 0o111 != 0
+        })
+    })
+}
+
+/// The shipped policy of a bundled world: `assets/policies/<world>.safetensors`, looked up
+/// from the current folder, then from the source tree the binary was built from.
+pub fn pretrained_policy(world: &World) -> Result<PathBuf> {
+    let file = format!("{}.safetensors", world.name);
+    let roots = [
+        PathBuf::from("."),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")),
+    ];
+    for root in &roots {
+        let path = root.join("assets/policies").join(&file);
+        if path.is_file() {
+            return Ok(path);
+        }
+    }
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/policies");
+    let mut have: Vec<String> = std::fs::read_dir(&dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok()?.file_name().into_string().ok())
+                .filter_map(|n| n.strip_suffix(".safetensors").map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    have.sort();
+    bail!(
+        "--pretrained: no shipped policy for world `{}` (have: {}); train one with `rover-sim train`",
+        world.name,
+        if have.is_empty() {
+            "none".to_string()
+        } else {
+            have.join(", ")
+        }
+    )
+}

@@ -1,0 +1,154 @@
+//! `Task`: the grid task of one world, built once (rasterise, find start and goal cells, check
+//! them, run A*) and passed down to the environment, the learner, the planners and the reports.
+
+use std::path::PathBuf;
+
+use super::{Cell, OccupancyGrid, shortest_path};
+use crate::error::{WorldError, WorldProblem};
+use crate::world::World;
+
+/// A world's planning problem on its occupancy grid: where the rover starts, where it must go,
+/// and the A* optimum every planner is judged against.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    /// The rasterised world.
+    pub grid: OccupancyGrid,
+    /// The start cell (the cell of the world's `start`).
+    pub start: Cell,
+    /// The goal cell (the cell of the world's `goal`).
+    pub goal: Cell,
+    /// An A* shortest cell path from `start` to `goal`, both included.
+    pub shortest: Vec<Cell>,
+}
+
+impl Task {
+    /// Rasterises `world` and checks that it can be planned: start and goal in free cells,
+    /// distinct, and joined by a 4-connected path of free cells.
+    ///
+    /// ```
+    /// let world = rover_sim::world::World::resolve("tiny.ron").unwrap();
+    /// let task = rover_sim::grid::Task::new(&world).unwrap();
+    /// assert_eq!(task.shortest.first(), Some(&task.start));
+    /// assert_eq!(task.shortest.last(), Some(&task.goal));
+    /// ```
+    pub fn new(world: &World) -> Result<Task, WorldProblem> {
+        Task::on_grid(OccupancyGrid::from_world(world), world.start, world.goal)
+    }
+
+    /// The world named `name` (a file, or a bundled world; see [`World::resolve`]) and its
+    /// task; an error names the file.
+    pub fn resolve(name: &str) -> Result<(World, Task), WorldError> {
+        let world = World::resolve(name)?;
+        let task = Task::new(&world).map_err(|problem| WorldError {
+            path: PathBuf::from(name),
+            problem,
+        })?;
+        Ok((world, task))
+    }
+
+    /// The task of going from the cell of `start` to the cell of `goal` (metres) on `grid`.
+    pub fn on_grid(
+        grid: OccupancyGrid,
+        start: (f32, f32),
+        goal: (f32, f32),
+    ) -> Result<Task, WorldProblem> {
+        let start_cell = grid.cell_at(start.0, start.1);
+        let goal_cell = grid.cell_at(goal.0, goal.1);
+        for (what, (x, y), cell) in [("start", start, start_cell), ("goal", goal, goal_cell)] {
+            if grid.is_blocked(cell) {
+                return Err(WorldProblem::InBlockedCell {
+                    what,
+                    x,
+                    y,
+                    col: cell.col as usize,
+                    row: cell.row as usize,
+                });
+            }
+        }
+        if start_cell == goal_cell {
+            return Err(WorldProblem::StartIsGoal {
+                col: start_cell.col as usize,
+                row: start_cell.row as usize,
+            });
+        }
+        let shortest =
+            shortest_path(&grid, start_cell, goal_cell).ok_or(WorldProblem::Unreachable {
+                start: (start_cell.col as usize, start_cell.row as usize),
+                goal: (goal_cell.col as usize, goal_cell.row as usize),
+            })?;
+        Ok(Task {
+            grid,
+            start: start_cell,
+            goal: goal_cell,
+            shortest,
+        })
+    }
+
+    /// Moves on the A* path: the optimum a planner's path is compared with.
+    pub fn shortest_moves(&self) -> usize {
+        self.shortest.len() - 1
+    }
+
+    /// The grid's (cols, rows).
+    pub fn grid_size(&self) -> (usize, usize) {
+        (self.grid.cols(), self.grid.rows())
+    }
+
+    /// Whether a cell path from the start ends at the goal.
+    pub fn reaches_goal(&self, path: &[Cell]) -> bool {
+        path.last() == Some(&self.goal)
+    }
+
+    /// Whether a cell path from the start reaches the goal in exactly the A* length.
+    pub fn is_optimal(&self, path: &[Cell]) -> bool {
+        self.reaches_goal(path) && path.len() == self.shortest.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn open_grid(blocked: &[(u16, u16)]) -> OccupancyGrid {
+        let mut flags = vec![false; 16];
+        for &(c, r) in blocked {
+            flags[r as usize * 4 + c as usize] = true;
+        }
+        OccupancyGrid::from_blocked(4, 4, 1.0, flags)
+    }
+
+    #[test]
+    fn a_task_holds_the_a_star_optimum_and_judges_paths_by_it() {
+        let task = Task::on_grid(open_grid(&[]), (0.5, 0.5), (3.5, 0.5)).unwrap();
+        assert_eq!(task.shortest_moves(), 3);
+        let straight: Vec<Cell> = (0..4).map(|c| Cell::new(c, 0)).collect();
+        assert!(task.is_optimal(&straight));
+        let detour = [
+            Cell::new(0, 0),
+            Cell::new(0, 1),
+            Cell::new(1, 1),
+            Cell::new(2, 1),
+            Cell::new(3, 1),
+            Cell::new(3, 0),
+        ];
+        assert!(task.reaches_goal(&detour) && !task.is_optimal(&detour));
+        assert!(!task.reaches_goal(&straight[..3]));
+    }
+
+    #[test]
+    fn blocked_equal_and_cut_off_ends_are_rejected() {
+        let walled = open_grid(&[(1, 0), (1, 1), (1, 2), (1, 3)]);
+        assert!(matches!(
+            Task::on_grid(walled, (0.5, 0.5), (3.5, 0.5)),
+            Err(WorldProblem::Unreachable { .. })
+        ));
+        assert!(matches!(
+            Task::on_grid(open_grid(&[(3, 0)]), (0.5, 0.5), (3.5, 0.5)),
+            Err(WorldProblem::InBlockedCell { what: "goal", .. })
+        ));
+        assert!(matches!(
+            Task::on_grid(open_grid(&[]), (0.2, 0.2), (0.7, 0.7)),
+            Err(WorldProblem::StartIsGoal { .. })
+        ));
+    }
+}
