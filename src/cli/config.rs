@@ -72,7 +72,7 @@ pub enum PlannerSource {
 
 /// The validated main job: everything `run` needs, checked before anything is written.
 #[derive(Clone, Debug)]
-pub struct RunConfig {
+pub struct MainJob {
     /// The world.
     pub world: World,
     /// Its grid task.
@@ -91,10 +91,10 @@ pub struct RunConfig {
     pub out: Option<PathBuf>,
 }
 
-impl RunConfig {
+impl MainJob {
     /// Turns the typed flags into a checked config: the world loads, the policy loads and fits
     /// the world's grid, the learner settings are valid and the log target is decided.
-    pub fn from_args(args: &RunArgs) -> Result<RunConfig> {
+    pub fn from_args(args: &RunArgs) -> Result<MainJob> {
         let (world, task) = Task::resolve(&args.world)?;
         let policy_file = match (&args.policy, args.pretrained) {
             (Some(path), _) => Some(path.clone()),
@@ -153,7 +153,7 @@ impl RunConfig {
         {
             bail!("--save {}: is a folder, expected FILE.rrd", path.display());
         }
-        Ok(RunConfig {
+        Ok(MainJob {
             world,
             task,
             seed: args.seed,

@@ -101,12 +101,9 @@ pub struct Trajectory {
 ///
 /// ```
 /// use rover_sim::sim::{execute, ExecuteOptions, Outcome, WaypointController, Waypoints};
-/// use rover_sim::grid::{shortest_path, OccupancyGrid};
 /// let world = rover_sim::world::World::resolve("tiny.ron").unwrap();
-/// let grid = OccupancyGrid::from_world(&world);
-/// let cells = shortest_path(&grid, grid.cell_at(world.start.0, world.start.1),
-///     grid.cell_at(world.goal.0, world.goal.1)).unwrap();
-/// let path = Waypoints::for_world(&world, &grid, &cells);
+/// let task = rover_sim::grid::Task::new(&world).unwrap();
+/// let path = Waypoints::for_world(&world, &task.grid, &task.shortest);
 /// let drive = execute(&world, &path, &WaypointController::default(), &ExecuteOptions::default());
 /// assert_eq!(drive.outcome, Outcome::Reached);
 /// assert_eq!(drive.collisions(), 0);

@@ -1,6 +1,6 @@
 //! The main job, `rover-sim run` (the default command): one world through the whole product
 //! with every stage logged to Rerun. Stages, in order: validate the flags into a
-//! [`RunConfig`] (world and task, planners or policy, log target) -> open the recording ->
+//! [`MainJob`] (world and task, planners or policy, log target) -> open the recording ->
 //! static scene -> train (or load) -> plan -> drive -> report -> close the recording (a saved
 //! log is written to a temporary file and renamed only when the run succeeded).
 
@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use rerun::RecordingStream;
 
 use crate::cli::RunArgs;
-use crate::cli::config::{PlannerSource, RunConfig};
+use crate::cli::config::{PlannerSource, MainJob};
 use crate::cli::progress::{TrainingProgress, interrupted};
 use crate::plan::{drive, plan_path};
 use crate::report::{PlannerReport, Report};
@@ -22,7 +22,7 @@ use crate::viz::{self, Recording};
 
 /// What a finished main job produced.
 #[derive(Clone, Debug)]
-pub struct RunOutcome {
+pub struct MainJobOutcome {
     /// The report (docs/report.md); its planner is the driven one.
     pub report: Report,
     /// Every trained planner's report, in `--algo` order (empty with a saved policy).
@@ -42,8 +42,8 @@ struct RunJson<'a> {
 
 /// `rover-sim run`: validate, run, print the report (text, or JSON with `--json`).
 pub fn main_job(args: &RunArgs) -> Result<()> {
-    let config = RunConfig::from_args(args)?;
-    let outcome = run(&config)?;
+    let config = MainJob::from_args(args)?;
+    let outcome = execute_main_job(&config)?;
     let mut out = std::io::stdout().lock();
     if args.json {
         // Several planners: all their reports follow the driven one's, under `planners`.
@@ -64,7 +64,7 @@ pub fn main_job(args: &RunArgs) -> Result<()> {
 }
 
 /// Runs the validated main job.
-pub fn run(config: &RunConfig) -> Result<RunOutcome> {
+pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
     let (world, task) = (&config.world, &config.task);
     // Installed before the log opens: Ctrl-C then never kills the process mid-file.
     interrupted();
@@ -89,11 +89,11 @@ pub fn run(config: &RunConfig) -> Result<RunOutcome> {
                 .map(|t| PlannerReport::trained(t, config.seed))
                 .collect::<serde_json::Result<Vec<_>>>()?;
             if let Some(out) = &config.out {
-                for (run, planner) in trained.iter().zip(&planners) {
+                for (one, planner) in trained.iter().zip(&planners) {
                     let mut r = Report::new(&world.name, task);
                     r.planner = Some(planner.clone());
                     RunDir::under(out, &world.name, &planner.algo, config.seed)?.write(
-                        &run.outcome,
+                        &one.outcome,
                         &r,
                         task.grid_size(),
                     )?;
@@ -133,7 +133,7 @@ pub fn run(config: &RunConfig) -> Result<RunOutcome> {
     report.planner = Some(planner);
     let saved = recording.finish()?;
     report.rrd = saved.map(|p| p.display().to_string());
-    Ok(RunOutcome {
+    Ok(MainJobOutcome {
         report,
         planners,
         interrupted: was_interrupted,
@@ -145,7 +145,7 @@ pub fn run(config: &RunConfig) -> Result<RunOutcome> {
 /// trained is kept.
 fn train_all(
     rec: &RecordingStream,
-    config: &RunConfig,
+    config: &MainJob,
     configs: &[LearnerConfig],
 ) -> Result<Vec<Trained>> {
     let (world, task) = (&config.world, &config.task);
@@ -191,29 +191,29 @@ fn train_all(
                 ControlFlow::Continue(())
             }
         };
-        let run = train(task, learner_config, config.seed, observe);
+        let trained_now = train(task, learner_config, config.seed, observe);
         progress.bar.finish_and_clear();
         if let Some(e) = failure {
             return Err(e);
         }
-        if run.outcome.stopped_early {
+        if trained_now.outcome.stopped_early {
             eprintln!(
                 "rover-sim: interrupted after {} episodes of {algo}; driving what was trained",
-                run.outcome.episodes.len()
+                trained_now.outcome.episodes.len()
             );
         }
-        if last_map != run.outcome.episodes.len()
-            && let Some(qmap) = QMap::of(&run.outcome.policy, task)
+        if last_map != trained_now.outcome.episodes.len()
+            && let Some(qmap) = QMap::of(&trained_now.outcome.policy, task)
         {
-            viz::log_q_map(rec, &algo, run.outcome.episodes.len(), &task.grid, &qmap)?;
+            viz::log_q_map(rec, &algo, trained_now.outcome.episodes.len(), &task.grid, &qmap)?;
         }
-        viz::log_convergence(rec, &PlannerReport::trained(&run, config.seed)?)?;
-        trained.push(run);
+        viz::log_convergence(rec, &PlannerReport::trained(&trained_now, config.seed)?)?;
+        trained.push(trained_now);
     }
     Ok(trained)
 }
 
-fn write_summary(out: &mut impl Write, outcome: &RunOutcome) -> Result<()> {
+fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
     let r = &outcome.report;
     writeln!(
         out,
