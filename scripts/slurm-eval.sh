@@ -10,13 +10,24 @@
 # k of n runs `rover-sim eval --shard k/n` into OUT/shard-k, and a merge job that starts once
 # every task has succeeded writes the files of one unsharded run into OUT (default runs/paper).
 #
-#   scripts/slurm-eval.sh submit [OUT]   build once, submit the array and the dependent merge
+#   scripts/slurm-eval.sh submit [OUT] [-- SBATCH_OPTION...]
+#                                        build once, submit the array and the dependent merge
 #   scripts/slurm-eval.sh merge [OUT]    merge OUT/shard-1..n into OUT (what the merge job runs)
 #   scripts/slurm-eval.sh local [OUT]    every task here one after another, then the merge
-#   sbatch scripts/slurm-eval.sh [OUT]   the array alone (#SBATCH header above; n = 8)
+#   sbatch scripts/slurm-eval.sh [OUT]   the array alone, as the #SBATCH header above says
+#                                        (n = 8; sbatch's own options override the header)
 #
-# OUT is relative to the repository root. Environment (the same for every task, passed on by sbatch):
-# TASKS (8), SEEDS (10), EPISODES (the learner's default), ALGOS (all),
+# submit asks for its resources on the sbatch command line, which overrides the #SBATCH header,
+# from the environment: CPUS_PER_TASK (4) cores and MEM (8G) memory per array task, TIME
+# (24:00:00) per job, PARTITION (unset: the cluster's default partition). The merge job gets
+# the same, but at most 2 cores. Ask for no more than a node of the partition has, or the array
+# pends for ever (reason PartitionConfig). Every SBATCH_OPTION after `--` goes as it is to both
+# sbatch calls, after the script's own options, so it may also override them, e.g.
+#   CPUS_PER_TASK=2 MEM=4G TIME=2:00:00 scripts/slurm-eval.sh submit runs/paper -- --qos=short
+# submit writes the jobs' Slurm output files into LOGS (default: the repository root).
+#
+# OUT and LOGS are relative to the repository root. Environment (the same for every task, passed
+# on by sbatch): TASKS (8), SEEDS (10), EPISODES (the learner's default), ALGOS (all),
 # WORLDS ("simple.ron complex.ron"), ROVER_SIM (the built binary).
 set -euo pipefail
 script="$(realpath "$0")"
@@ -25,7 +36,17 @@ cd "${SLURM_SUBMIT_DIR:-$(dirname "$0")/..}"
 
 mode=task
 case "${1:-}" in submit | merge | local | task) mode="$1"; shift ;; esac
-out="${1:-runs/paper}"
+out=runs/paper
+if [[ $# -gt 0 && "$1" != -- ]]; then out="$1"; shift; fi
+sbatch_extra=()
+if [[ "${1:-}" == -- ]]; then
+    shift
+    sbatch_extra=("$@")
+    [[ "$mode" == submit ]] || { echo "slurm-eval.sh: options after -- are for submit" >&2; exit 2; }
+elif [[ $# -gt 0 ]]; then
+    echo "slurm-eval.sh: unexpected argument: $1 (sbatch options go after --)" >&2
+    exit 2
+fi
 tasks="${SLURM_ARRAY_TASK_COUNT:-${TASKS:-8}}"
 binary="${ROVER_SIM:-${CARGO_TARGET_DIR:-target}/release/rover-sim}"
 
@@ -52,15 +73,34 @@ merge() {
     "$binary" eval merge "${shards[@]}" --out "$out"
 }
 
+submit() {
+    local cpus="${CPUS_PER_TASK:-4}" logs="${LOGS:+$LOGS/}"
+    if ! [[ "$cpus" =~ ^[1-9][0-9]*$ ]]; then
+        echo "slurm-eval.sh: CPUS_PER_TASK is a number of cores, not '$cpus'" >&2
+        exit 2
+    fi
+    # The header's resources, overridden from the environment (both jobs get them explicitly).
+    local common=(--mem="${MEM:-8G}" --time="${TIME:-24:00:00}")
+    [[ -n "${PARTITION:-}" ]] && common+=(--partition="$PARTITION")
+    common+=(--export="ALL,ROVER_SIM=$binary,TASKS=$tasks")
+    mkdir -p "$out" ${logs:+"$logs"}
+    local array merge_job
+    array=$(sbatch --parsable --job-name=rover-eval --array="1-$tasks" --cpus-per-task="$cpus" \
+        --output="${logs}slurm-%x-%A_%a.out" "${common[@]}" "${sbatch_extra[@]}" \
+        "$script" task "$out")
+    array="${array%%;*}"
+    merge_job=$(sbatch --parsable --job-name=rover-eval-merge --dependency="afterok:$array" \
+        --cpus-per-task="$((cpus < 2 ? cpus : 2))" --output="${logs}slurm-%x-%j.out" \
+        "${common[@]}" "${sbatch_extra[@]}" --wrap="$(printf '%q merge %q' "$script" "$out")")
+    merge_job="${merge_job%%;*}"
+    echo "array job $array: tasks 1-$tasks (--cpus-per-task=$cpus) into $out/shard-1..$tasks"
+    echo "merge job $merge_job: into $out once every task has succeeded"
+}
+
 case "$mode" in
 submit)
     build
-    mkdir -p "$out"
-    array=$(sbatch --parsable --array="1-$tasks" --export="ALL,ROVER_SIM=$binary,TASKS=$tasks" \
-        "$script" task "$out")
-    sbatch --dependency="afterok:${array%%;*}" --job-name=rover-eval-merge --cpus-per-task=2 \
-        --output="slurm-%x-%j.out" --export="ALL,ROVER_SIM=$binary,TASKS=$tasks" \
-        --wrap="scripts/slurm-eval.sh merge '$out'"
+    submit
     ;;
 task) run_task "${SLURM_ARRAY_TASK_ID:?task mode runs as a Slurm array task (or use: local)}" ;;
 merge) merge ;;

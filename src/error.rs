@@ -110,6 +110,34 @@ pub enum WorldProblem {
         /// Goal cell (col, row).
         goal: (usize, usize),
     },
+    /// A world name that cannot name a run folder or a log file.
+    #[error("name \"{name}\" must be one plain file name (no /, \\, control characters, . or ..)")]
+    BadName {
+        /// The name, escaped.
+        name: String,
+    },
+    /// The rover's disc does not fit in the arena.
+    #[error("rover.radius {radius} m does not fit in the {width} x {height} m arena")]
+    RoverTooLarge {
+        /// Rover radius.
+        radius: f32,
+        /// Arena width.
+        width: f32,
+        /// Arena height.
+        height: f32,
+    },
+    /// The rover's disc at its start overlaps an obstacle or a wall.
+    #[error("the rover (radius {radius} m) at start ({x}, {y}) overlaps {what}")]
+    RoverOverlaps {
+        /// Start x.
+        x: f32,
+        /// Start y.
+        y: f32,
+        /// Rover radius.
+        radius: f32,
+        /// `obstacle i` or `an arena wall`.
+        what: String,
+    },
     /// A `--world` name that is neither a file nor a bundled world.
     #[error("no such file, and no bundled world of that name (bundled: {bundled})")]
     NotFound {

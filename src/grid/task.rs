@@ -23,7 +23,8 @@ pub struct Task {
 
 impl Task {
     /// Rasterises `world` and checks that it can be planned: start and goal in free cells,
-    /// distinct, and joined by a 4-connected path of free cells.
+    /// distinct, joined by a 4-connected path of free cells, and the rover's disc at its start
+    /// clear of every obstacle and wall.
     ///
     /// ```
     /// let world = rover_sim::world::World::resolve("tiny.ron").unwrap();
@@ -32,7 +33,9 @@ impl Task {
     /// assert_eq!(task.shortest.last(), Some(&task.goal));
     /// ```
     pub fn new(world: &World) -> Result<Task, WorldProblem> {
-        Task::on_grid(OccupancyGrid::from_world(world), world.start, world.goal)
+        let task = Task::on_grid(OccupancyGrid::from_world(world), world.start, world.goal)?;
+        world.check_rover_start()?;
+        Ok(task)
     }
 
     /// The world named `name` (a file, or a bundled world; see [`World::resolve`]) and its

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use rapier2d::na::{DMatrix, DVector};
-use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use safetensors::tensor::{Dtype, SafeTensors};
 
 use super::config::{ActionMask, LearnerConfig};
 use super::net::{Activations, Mlp, SparseBatch};
@@ -133,33 +133,62 @@ impl Policy {
     }
 
     /// Saves the policy as safetensors with its config, grid size and world in the metadata.
+    /// The bytes depend only on the policy and its arguments: the header is written with its
+    /// keys in a fixed order (the `safetensors` crate writes metadata from a `HashMap`, whose
+    /// order changes from run to run), so the same seed gives the same file.
     pub fn save(&self, path: &Path, grid: (usize, usize), world: &str) -> Result<(), PolicyError> {
-        let mut tensors = Vec::new();
-        let mut bytes: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
+        let format = |e: serde_json::Error| PolicyError::Format(e.to_string());
+        let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for l in 0..self.net.layers() {
             let w = &self.net.w[l];
             let row_major: Vec<u8> = (0..w.nrows())
                 .flat_map(|r| (0..w.ncols()).map(move |c| w[(r, c)]))
                 .flat_map(f32::to_le_bytes)
                 .collect();
-            bytes.push((format!("w{l}"), vec![w.nrows(), w.ncols()], row_major));
+            tensors.push((format!("w{l}"), vec![w.nrows(), w.ncols()], row_major));
             let b: Vec<u8> = self.net.b[l].iter().flat_map(|v| v.to_le_bytes()).collect();
-            bytes.push((format!("b{l}"), vec![self.net.b[l].len()], b));
+            tensors.push((format!("b{l}"), vec![self.net.b[l].len()], b));
         }
-        for (name, shape, data) in &bytes {
-            let view = TensorView::new(Dtype::F32, shape.clone(), data)
-                .map_err(|e| PolicyError::Format(e.to_string()))?;
-            tensors.push((name.clone(), view));
+        tensors.sort_by(|a, b| a.0.cmp(&b.0));
+        let mut header = String::from("{\"__metadata__\":{");
+        let metadata = [
+            (
+                META_CONFIG,
+                serde_json::to_string(&self.config).map_err(format)?,
+            ),
+            (META_GRID, format!("{}x{}", grid.0, grid.1)),
+            (META_WORLD, world.to_string()),
+        ];
+        for (i, (key, value)) in metadata.iter().enumerate() {
+            let sep = if i == 0 { "" } else { "," };
+            header.push_str(&format!(
+                "{sep}{}:{}",
+                serde_json::to_string(key).map_err(format)?,
+                serde_json::to_string(value).map_err(format)?
+            ));
         }
-        let mut meta = std::collections::HashMap::new();
-        meta.insert(
-            META_CONFIG.to_string(),
-            serde_json::to_string(&self.config).map_err(|e| PolicyError::Format(e.to_string()))?,
-        );
-        meta.insert(META_GRID.to_string(), format!("{}x{}", grid.0, grid.1));
-        meta.insert(META_WORLD.to_string(), world.to_string());
-        let out = safetensors::serialize(tensors, Some(meta))
-            .map_err(|e| PolicyError::Format(e.to_string()))?;
+        header.push('}');
+        let mut offset = 0;
+        for (name, shape, data) in &tensors {
+            header.push_str(&format!(
+                ",{}:{{\"dtype\":\"F32\",\"shape\":{},\"data_offsets\":[{offset},{}]}}",
+                serde_json::to_string(name).map_err(format)?,
+                serde_json::to_string(shape).map_err(format)?,
+                offset + data.len()
+            ));
+            offset += data.len();
+        }
+        header.push('}');
+        // The data starts 8-byte aligned, as the safetensors crate writes it.
+        while header.len() % 8 != 0 {
+            header.push(' ');
+        }
+        let mut out = Vec::with_capacity(8 + header.len() + offset);
+        out.extend_from_slice(&(header.len() as u64).to_le_bytes());
+        out.extend_from_slice(header.as_bytes());
+        for (_, _, data) in &tensors {
+            out.extend_from_slice(data);
+        }
         crate::atomic_write::write_atomically(path, &out).map_err(PolicyError::Write)
     }
 
@@ -183,11 +212,20 @@ impl Policy {
             .ok_or_else(|| corrupt("no rover-sim config in its metadata".into()))?;
         let config: LearnerConfig = serde_json::from_str(config_text)
             .map_err(|e| corrupt(format!("unreadable config in its metadata ({e})")))?;
+        config
+            .validate()
+            .map_err(|e| corrupt(format!("its metadata holds an {e}")))?;
         let grid = meta
             .get(META_GRID)
             .and_then(|g| g.split_once('x'))
             .and_then(|(c, r)| Some((c.parse().ok()?, r.parse().ok()?)))
             .ok_or_else(|| corrupt("no grid size in its metadata".into()))?;
+        if !(2..=1024).contains(&grid.0) || !(2..=1024).contains(&grid.1) {
+            return Err(corrupt(format!(
+                "its metadata gives a {}x{} grid (2 to 1024 cells per axis)",
+                grid.0, grid.1
+            )));
+        }
         let mut sizes = vec![config.encoding.dim(grid.0, grid.1)];
         sizes.extend(&config.hidden);
         sizes.push(4);
@@ -263,4 +301,53 @@ pub(crate) fn greedy_action(
         best.map(|b| b.0)
             .unwrap_or_else(|| argmax(q.column(0).iter().copied())),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::{Algo, Learner};
+
+    fn tiny_policy() -> (Policy, Task) {
+        let world = crate::world::World::resolve("tiny.ron").unwrap();
+        let task = Task::new(&world).unwrap();
+        let config = Algo::Ddqn.config();
+        let env = GridEnv::for_task(&task, config.reward);
+        (Learner::new(config, &env, 3).policy_view(), task)
+    }
+
+    #[test]
+    fn saving_twice_gives_the_same_bytes_and_loads_back_the_same_policy() {
+        let (policy, task) = tiny_policy();
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        policy.save(&a, task.grid_size(), "tiny").unwrap();
+        policy.save(&b, task.grid_size(), "tiny").unwrap();
+        let bytes = std::fs::read(&a).unwrap();
+        assert_eq!(bytes, std::fs::read(&b).unwrap());
+        // The safetensors crate reads what we wrote.
+        let parsed = SafeTensors::deserialize(&bytes).unwrap();
+        assert_eq!(parsed.names().len(), 2 * policy.net().layers());
+        let (loaded, grid) = Policy::load(&a).unwrap();
+        assert_eq!(grid, task.grid_size());
+        assert_eq!(loaded, policy);
+    }
+
+    #[test]
+    fn metadata_that_disagrees_with_what_training_accepts_is_refused() {
+        let (mut policy, task) = tiny_policy();
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("p");
+        policy.config.encoding = crate::env::Encoding::LocalPatch { k: 4 };
+        policy.save(&file, task.grid_size(), "tiny").unwrap();
+        let err = Policy::load(&file).unwrap_err().to_string();
+        assert!(
+            err.contains("corrupt policy file") && err.contains("encoding.k"),
+            "{err}"
+        );
+        let (policy, _) = tiny_policy();
+        policy.save(&file, (1, 2000), "tiny").unwrap();
+        let err = Policy::load(&file).unwrap_err().to_string();
+        assert!(err.contains("1x2000 grid"), "{err}");
+    }
 }

@@ -4,6 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
+use rapier2d::parry::math::Pose;
+use rapier2d::parry::query;
+use rapier2d::parry::shape::Ball;
+
+use super::shape::MAX_POLYGON_POINTS;
 use super::{Obstacle, World, bundled};
 use crate::error::{WorldError, WorldProblem};
 
@@ -74,11 +79,30 @@ impl World {
                 });
             }
         }
+        let plain_name = !self.name.is_empty()
+            && self.name != "."
+            && self.name != ".."
+            && !self.name.contains(['/', '\\'])
+            && !self.name.chars().any(char::is_control);
+        if !plain_name {
+            return Err(WorldProblem::BadName {
+                name: self.name.escape_debug().to_string(),
+            });
+        }
         for (index, obstacle) in self.obstacles.iter().enumerate() {
             if let Obstacle::Polygon { points } = obstacle {
+                if points.len() > MAX_POLYGON_POINTS {
+                    return Err(WorldProblem::BadPolygon {
+                        index,
+                        reason: "has more than 1024 points",
+                    });
+                }
                 check_convex(points)
                     .map_err(|reason| WorldProblem::BadPolygon { index, reason })?;
             }
+            obstacle
+                .checked_shape()
+                .map_err(|reason| WorldProblem::BadPolygon { index, reason })?;
         }
         let (width, height) = self.size;
         for (what, (x, y)) in [("start", self.start), ("goal", self.goal)] {
@@ -89,6 +113,45 @@ impl World {
                     y,
                     width,
                     height,
+                });
+            }
+        }
+        if 2.0 * self.rover.radius >= width.min(height) {
+            return Err(WorldProblem::RoverTooLarge {
+                radius: self.rover.radius,
+                width,
+                height,
+            });
+        }
+        Ok(())
+    }
+
+    /// The rover's disc at its start lies inside the arena and touches no obstacle. Checked
+    /// by `grid::Task::new` after the start cell, whose message is the more telling one for
+    /// a start inside a rock.
+    pub fn check_rover_start(&self) -> Result<(), WorldProblem> {
+        let r = self.rover.radius;
+        let (width, height) = self.size;
+        let (x, y) = self.start;
+        if x - r < 0.0 || y - r < 0.0 || x + r > width || y + r > height {
+            return Err(WorldProblem::RoverOverlaps {
+                x,
+                y,
+                radius: r,
+                what: "an arena wall".into(),
+            });
+        }
+        let disc = Ball::new(r);
+        let at = Pose::translation(x, y);
+        for (index, obstacle) in self.obstacles.iter().enumerate() {
+            let (pose, shape) = obstacle.shape();
+            let hit = query::intersection_test(&at, &disc, &pose, &*shape).map(|t| t.intersecting);
+            if hit.unwrap_or(true) {
+                return Err(WorldProblem::RoverOverlaps {
+                    x,
+                    y,
+                    radius: r,
+                    what: format!("obstacle {index}"),
                 });
             }
         }

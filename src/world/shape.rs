@@ -2,43 +2,103 @@
 //! rasteriser and the physics world use, so the grid and the colliders cannot disagree.
 
 use rapier2d::parry::math::{Pose, Vector};
-use rapier2d::parry::shape::SharedShape;
+use rapier2d::parry::shape::{ConvexPolygon, SharedShape};
 
 use super::Obstacle;
+
+/// Most vertices a polygon obstacle may have (parry's convex polygon tests are linear in them).
+pub const MAX_POLYGON_POINTS: usize = 1024;
 
 impl Obstacle {
     /// The obstacle as a parry shape placed in the world frame.
     ///
-    /// Polygons are validated convex before this is called; a polygon parry still refuses
-    /// (numerically degenerate) falls back to its convex hull.
+    /// Worlds are validated with [`Obstacle::checked_shape`], so every obstacle of a loaded
+    /// world has its faithful shape; this never substitutes another one.
     pub fn shape(&self) -> (Pose, SharedShape) {
+        match self.checked_shape() {
+            Ok(shape) => shape,
+            // Unreachable for a validated world; an empty-area sliver keeps it inert.
+            Err(_) => (
+                Pose::identity(),
+                SharedShape::segment(Vector::ZERO, Vector::ZERO),
+            ),
+        }
+    }
+
+    /// The obstacle as a parry shape, or why parry cannot build it faithfully (a polygon
+    /// whose parry shape would not enclose the area the file gives).
+    pub fn checked_shape(&self) -> Result<(Pose, SharedShape), &'static str> {
         match self {
             Obstacle::Box {
                 center,
                 half_extents,
                 angle,
-            } => (
+            } => Ok((
                 Pose::new(Vector::new(center.0, center.1), *angle),
                 SharedShape::cuboid(half_extents.0, half_extents.1),
-            ),
-            Obstacle::Circle { center, radius } => (
+            )),
+            Obstacle::Circle { center, radius } => Ok((
                 Pose::translation(center.0, center.1),
                 SharedShape::ball(*radius),
-            ),
+            )),
             Obstacle::Polygon { points } => {
                 let mut pts: Vec<Vector> = points.iter().map(|p| Vector::new(p.0, p.1)).collect();
                 // parry's convex polyline expects counter-clockwise vertices; the file allows both.
-                let area2: f32 = (0..pts.len())
-                    .map(|i| pts[i].perp_dot(pts[(i + 1) % pts.len()]))
-                    .sum();
+                let area2 = twice_area(&pts);
                 if area2 < 0.0 {
                     pts.reverse();
                 }
-                let shape = SharedShape::convex_polyline(pts.clone())
-                    .or_else(|| SharedShape::convex_hull(&pts))
-                    .unwrap_or_else(|| SharedShape::ball(1e-3));
-                (Pose::identity(), shape)
+                // The points were checked convex on loading, so they are used as given:
+                // parry's own constructors drop vertices whose edges turn by less than about
+                // 0.026 rad, which leaves nothing of a smooth polygon of a few hundred points.
+                let shape = ConvexPolygon::from_convex_polyline_unmodified(pts)
+                    .map(SharedShape::new)
+                    .ok_or("parry cannot build this convex polygon (an edge of zero length)")?;
+                let built = shape
+                    .as_convex_polygon()
+                    .map(|p| twice_area(p.points()))
+                    .ok_or("parry cannot build this convex polygon")?;
+                if (built - area2.abs()).abs() > 1e-3 * area2.abs() {
+                    return Err(
+                        "parry's convex polygon would not cover the area the points enclose",
+                    );
+                }
+                Ok((Pose::identity(), shape))
             }
+        }
+    }
+}
+
+/// Twice the signed area of a polygon (positive counter-clockwise).
+fn twice_area(points: &[Vector]) -> f32 {
+    (0..points.len())
+        .map(|i| points[i].perp_dot(points[(i + 1) % points.len()]))
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_many_sided_polygon_keeps_its_area() {
+        for n in [3, 16, 300, 1000] {
+            let points: Vec<(f32, f32)> = (0..n)
+                .map(|i| {
+                    let a = std::f32::consts::TAU * i as f32 / n as f32;
+                    (10.0 + 2.0 * a.cos(), 10.0 + 2.0 * a.sin())
+                })
+                .collect();
+            let (_, shape) = Obstacle::Polygon { points }
+                .checked_shape()
+                .unwrap_or_else(|e| panic!("{n} vertices: {e}"));
+            let polygon = shape.as_convex_polygon().unwrap();
+            let area = 0.5 * twice_area(polygon.points());
+            let exact = 0.5 * n as f32 * 4.0 * (std::f32::consts::TAU / n as f32).sin();
+            assert!(
+                (area - exact).abs() < 1e-3 * exact,
+                "{n}: {area} vs {exact}"
+            );
         }
     }
 }

@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use rerun::RecordingStream;
 
 use crate::cli::RunArgs;
-use crate::cli::config::{PlannerSource, MainJob};
+use crate::cli::config::{MainJob, PlannerSource};
 use crate::cli::progress::{TrainingProgress, interrupted};
 use crate::plan::{drive, plan_path};
 use crate::report::{PlannerReport, Report};
@@ -205,7 +205,13 @@ fn train_all(
         if last_map != trained_now.outcome.episodes.len()
             && let Some(qmap) = QMap::of(&trained_now.outcome.policy, task)
         {
-            viz::log_q_map(rec, &algo, trained_now.outcome.episodes.len(), &task.grid, &qmap)?;
+            viz::log_q_map(
+                rec,
+                &algo,
+                trained_now.outcome.episodes.len(),
+                &task.grid,
+                &qmap,
+            )?;
         }
         viz::log_convergence(rec, &PlannerReport::trained(&trained_now, config.seed)?)?;
         trained.push(trained_now);
