@@ -212,3 +212,8 @@ pub enum RunDirError {
     #[error("cannot encode a report: {0}")]
     Json(#[from] serde_json::Error),
 }
+
+/// A command stopped by Ctrl-C or SIGTERM after keeping what had finished (exit code 130).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Interrupted(pub String);

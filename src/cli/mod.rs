@@ -11,14 +11,16 @@ mod commands;
 mod config;
 mod progress;
 
-use anyhow::Result;
+use std::io::Write;
+
+use anyhow::{Context, Result};
 use clap::Parser;
 
 /// Parses the command line and runs it.
 pub fn run() -> Result<()> {
     let cli = Cli::parse();
     // No subcommand is the main job.
-    match cli.command.unwrap_or(Command::Run(cli.run)) {
+    let result = match cli.command.unwrap_or(Command::Run(cli.run)) {
         Command::Run(args) => commands::run::main_job(&args),
         Command::Grid(args) => commands::grid::grid(&args),
         Command::Worlds => commands::worlds::worlds(),
@@ -26,5 +28,8 @@ pub fn run() -> Result<()> {
         Command::Train(args) => commands::train::train(&args),
         Command::Plan(args) => commands::plan::plan(&args),
         Command::Eval(args) => commands::eval::eval(&args),
-    }
+    };
+    // What stdout still buffers is written now, so that a full disk is an error, not lost.
+    let flushed = std::io::stdout().flush().context("cannot write to stdout");
+    result.and(flushed)
 }

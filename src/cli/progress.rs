@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::rl::EpisodeRecord;
 
-/// Set by Ctrl-C; long loops poll it and stop cleanly.
+/// Set by Ctrl-C (SIGINT), SIGTERM or SIGHUP; long loops poll it and stop cleanly.
 pub fn interrupted() -> Arc<AtomicBool> {
     static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
     FLAG.get_or_init(|| {

@@ -18,9 +18,10 @@ use super::recordings::{CURVES_RRD, RUN_RRD, write_curves_rrd, write_run_rrd};
 use super::results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 use super::tables::tables_markdown;
 use crate::atomic_write::write_atomically;
+use crate::error::Interrupted;
 use crate::grid::Task;
 use crate::report::{PlannerReport, Report};
-use crate::rl::{Algo, LearnerConfig, train};
+use crate::rl::{Algo, LearnerConfig, train_until};
 use crate::rundir::RunDir;
 use crate::world::World;
 
@@ -203,13 +204,14 @@ impl Sweep {
         bar.finish_and_clear();
         let runs = runs?;
         if stop.load(Ordering::SeqCst) {
-            bail!(
+            return Err(Interrupted(format!(
                 "interrupted (Ctrl-C): {} of {} runs finished and are kept in {}; run the same \
                  command with --resume to continue",
                 runs.iter().flatten().count(),
                 keys.len(),
                 options.out.display()
-            );
+            ))
+            .into());
         }
         let results = Results {
             sweep: self.header.clone(),
@@ -227,7 +229,7 @@ impl Sweep {
         key: RunKey,
         options: &SweepOptions,
         bar: &indicatif::ProgressBar,
-        stop: &AtomicBool,
+        stop: &Arc<AtomicBool>,
     ) -> Result<Option<(Report, bool)>> {
         let (world, task) = &self.worlds[key.world];
         let config = &self.configs[key.algo];
@@ -238,7 +240,7 @@ impl Sweep {
             bar.inc(config.episodes as u64);
             return Ok(Some((report, true)));
         }
-        let trained = train(task, config, key.seed, |_, _| {
+        let trained = train_until(task, config, key.seed, stop.clone(), |_, _| {
             bar.inc(1);
             if stop.load(Ordering::SeqCst) {
                 ControlFlow::Break(())

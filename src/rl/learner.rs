@@ -5,6 +5,8 @@
 
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
@@ -91,6 +93,10 @@ pub struct Learner {
     env_steps: u64,
     rng: ChaCha8Rng,
     gradient_steps: u64,
+    /// Polled every environment step: once set, the episode in progress ends and training
+    /// stops (Ctrl-C, SIGTERM), however long an episode runs.
+    stop: Option<Arc<AtomicBool>>,
+    stopped: bool,
 }
 
 impl Learner {
@@ -146,6 +152,8 @@ impl Learner {
             env_steps: 0,
             rng: ChaCha8Rng::seed_from_u64(seed),
             gradient_steps: 0,
+            stop: None,
+            stopped: false,
             online,
             replay,
             config,
@@ -192,6 +200,11 @@ impl Learner {
         let mut eval_env = env.clone();
         for episode in 0..episodes {
             let mut record = self.run_episode(env, episode);
+            if self.stopped {
+                // The cut-off episode is not a finished one: it is not recorded.
+                stopped_early = true;
+                break;
+            }
             if eval_every > 0 && (episode + 1) % eval_every == 0 {
                 let path = self.policy_view().greedy_path(&mut eval_env);
                 record.greedy_path_length = Some(if path.last() == Some(&eval_env.goal()) {
@@ -264,6 +277,14 @@ impl Learner {
             std::mem::swap(&mut self.current, &mut self.next);
             if step.terminated || step.truncated {
                 break step.terminated;
+            }
+            if self
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(Ordering::Relaxed))
+            {
+                self.stopped = true;
+                break false;
             }
         };
         EpisodeRecord {
@@ -418,6 +439,12 @@ impl Learner {
             self.target.copy_from(&self.online);
         }
         loss / b as f32
+    }
+
+    /// Stops training within one environment step of `flag` being set.
+    pub fn stop_on(mut self, flag: Arc<AtomicBool>) -> Learner {
+        self.stop = Some(flag);
+        self
     }
 
     /// A policy that borrows nothing: a snapshot of the online network.

@@ -9,7 +9,7 @@ pub use metrics::{average_after, reward_convergence, step_convergence};
 pub use policy::{GreedyPath, Policy};
 pub use presets::Algo;
 pub use qmap::QMap;
-pub use train::{Convergence, Trained, train};
+pub use train::{Convergence, Trained, train, train_until};
 
 mod config;
 mod learner;

@@ -3,6 +3,8 @@
 //! JSON report and `rundir` into files.
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use super::{
     EpisodeRecord, GreedyPath, Learner, LearnerConfig, TrainOutcome, average_after,
@@ -55,8 +57,26 @@ pub fn train(
     seed: u64,
     observe: impl FnMut(&EpisodeRecord, &Learner) -> ControlFlow<()>,
 ) -> Trained {
+    train_until(
+        task,
+        config,
+        seed,
+        Arc::new(AtomicBool::new(false)),
+        observe,
+    )
+}
+
+/// [`train`], stopped within one environment step once `stop` is set (the episode in
+/// progress is dropped; `outcome.stopped_early` tells).
+pub fn train_until(
+    task: &Task,
+    config: &LearnerConfig,
+    seed: u64,
+    stop: Arc<AtomicBool>,
+    observe: impl FnMut(&EpisodeRecord, &Learner) -> ControlFlow<()>,
+) -> Trained {
     let mut env = GridEnv::for_task(task, config.reward).with_max_steps(config.max_episode_steps);
-    let learner = Learner::new(config.clone(), &env, seed);
+    let learner = Learner::new(config.clone(), &env, seed).stop_on(stop);
     let outcome = learner.train(&mut env, observe);
     Trained {
         convergence: Convergence::of(&outcome.episodes),

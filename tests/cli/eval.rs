@@ -504,7 +504,8 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
     }
     let run = ctrl_c(child);
     let err = stderr(&run);
-    assert_eq!(run.status.code(), Some(2), "{err}");
+    // 130: interrupted after keeping what finished (README, exit codes).
+    assert_eq!(run.status.code(), Some(130), "{err}");
     let last = err.trim_end().lines().last().unwrap_or_default();
     assert!(
         last.contains("interrupted (Ctrl-C): 2 of 4 runs finished") && last.contains("--resume"),

@@ -282,7 +282,9 @@ fn ctrl_c_during_training_still_leaves_a_complete_log() {
     ]);
     std::thread::sleep(std::time::Duration::from_secs(3));
     let out = ctrl_c(child);
-    let report = json(&out);
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    let report: serde_json::Value =
+        serde_json::from_str(stdout(&out).trim()).expect("one JSON object on stdout");
     assert!(
         stderr(&out).contains("interrupted after"),
         "{}",

@@ -1,6 +1,8 @@
 //! `rover-sim eval`: from the flags to a validated sweep (or one shard of it) or a merge of
 //! shards, and the one summary line on stdout.
 
+use std::io::Write;
+
 use anyhow::{Result, bail};
 
 use crate::cli::progress::{episode_progress, interrupted};
@@ -43,7 +45,8 @@ fn sweep_command(args: &EvalArgs) -> Result<()> {
         progress: episode_progress(0, "eval"),
     };
     let results = sweep.run(&options)?;
-    println!(
+    writeln!(
+        std::io::stdout(),
         "wrote {}: {} runs (shard {}); results.json, runs.csv, tables.md, figures/, curves.rrd{}",
         options.out.display(),
         results.runs.len(),
@@ -53,7 +56,7 @@ fn sweep_command(args: &EvalArgs) -> Result<()> {
         } else {
             ""
         }
-    );
+    )?;
     Ok(())
 }
 
@@ -62,11 +65,12 @@ fn merge_command(args: &EvalMergeArgs) -> Result<()> {
         bail!("eval merge: give --out DIR for the merged output");
     };
     let results = merge(&args.dirs, out)?;
-    println!(
+    writeln!(
+        std::io::stdout(),
         "wrote {}: {} runs merged from {} folders; results.json, runs.csv, tables.md, figures/, curves.rrd",
         out.display(),
         results.runs.len(),
         args.dirs.len()
-    );
+    )?;
     Ok(())
 }

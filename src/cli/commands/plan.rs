@@ -1,5 +1,7 @@
 //! `rover-sim plan`: a saved policy's greedy cell path on a world.
 
+use std::io::Write;
+
 use anyhow::Result;
 
 use crate::cli::PlanArgs;
@@ -16,21 +18,26 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     let mut report = Report::new(&world.name, &task);
     if args.json {
         report.planner = Some(PlannerReport::loaded(&policy, &path, 0, 0.0)?);
-        println!("{}", serde_json::to_string(&report)?);
+        writeln!(std::io::stdout(), "{}", serde_json::to_string(&report)?)?;
         return Ok(());
     }
     let verdict = crate::report::Verdict::of(path.reached_goal, path.optimal);
-    print!("{}", task.grid.to_ascii(task.start, task.goal, &path.cells));
+    write!(
+        std::io::stdout(),
+        "{}",
+        task.grid.to_ascii(task.start, task.goal, &path.cells)
+    )?;
     let cells: Vec<String> = path
         .cells
         .iter()
         .map(|c| format!("[{},{}]", c.col, c.row))
         .collect();
-    println!(
+    writeln!(
+        std::io::stdout(),
         "path ({} moves, A* {}, {verdict}): {}",
         path.moves(),
         report.shortest_path,
         cells.join(" ")
-    );
+    )?;
     Ok(())
 }

@@ -14,9 +14,10 @@ use rerun::RecordingStream;
 use crate::cli::RunArgs;
 use crate::cli::config::{MainJob, PlannerSource};
 use crate::cli::progress::{TrainingProgress, interrupted};
+use crate::error::Interrupted;
 use crate::plan::{drive, plan_path};
 use crate::report::{PlannerReport, Report};
-use crate::rl::{EpisodeRecord, Learner, LearnerConfig, QMap, Trained, train};
+use crate::rl::{EpisodeRecord, Learner, LearnerConfig, QMap, Trained, train_until};
 use crate::rundir::RunDir;
 use crate::viz::{self, Recording};
 
@@ -59,6 +60,12 @@ pub fn main_job(args: &RunArgs) -> Result<()> {
         writeln!(out, "{}", serde_json::to_string(&json)?)?;
     } else {
         write_summary(&mut out, &outcome)?;
+    }
+    if outcome.interrupted {
+        return Err(Interrupted(
+            "training was interrupted; what was trained was planned, driven and logged".into(),
+        )
+        .into());
     }
     Ok(())
 }
@@ -191,7 +198,7 @@ fn train_all(
                 ControlFlow::Continue(())
             }
         };
-        let trained_now = train(task, learner_config, config.seed, observe);
+        let trained_now = train_until(task, learner_config, config.seed, stop.clone(), observe);
         progress.bar.finish_and_clear();
         if let Some(e) = failure {
             return Err(e);
@@ -254,9 +261,6 @@ fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
     }
     if let Some(path) = &r.rrd {
         writeln!(out, "log        {path} (open it with `rerun {path}`)")?;
-    }
-    if outcome.interrupted {
-        writeln!(out, "note       training was interrupted (Ctrl-C)")?;
     }
     Ok(())
 }

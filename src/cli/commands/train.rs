@@ -3,13 +3,16 @@
 
 use std::ops::ControlFlow;
 
+use std::io::Write;
+
 use anyhow::Result;
 
 use crate::cli::TrainArgs;
 use crate::cli::progress::{TrainingProgress, interrupted};
+use crate::error::Interrupted;
 use crate::grid::Task;
 use crate::report::{PlannerReport, Report};
-use crate::rl::{EpisodeRecord, train as train_planner};
+use crate::rl::{EpisodeRecord, train_until};
 use crate::rundir::RunDir;
 
 /// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
@@ -20,21 +23,21 @@ pub fn train(args: &TrainArgs) -> Result<()> {
     let mut progress =
         TrainingProgress::new(config.episodes, &format!("{} {}", world.name, config.algo));
     let stop = interrupted();
-    let trained = train_planner(&task, &config, args.seed, |record: &EpisodeRecord, _| {
-        progress.episode(record);
-        if stop.load(std::sync::atomic::Ordering::SeqCst) {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    });
+    let trained = train_until(
+        &task,
+        &config,
+        args.seed,
+        stop.clone(),
+        |record: &EpisodeRecord, _| {
+            progress.episode(record);
+            if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    );
     progress.bar.finish_and_clear();
-    if trained.outcome.stopped_early {
-        eprintln!(
-            "rover-sim: interrupted after {} episodes; saving what was trained",
-            trained.outcome.episodes.len()
-        );
-    }
     let planner = PlannerReport::trained(&trained, args.seed)?;
     let mut report = Report::new(&world.name, &task);
     let convergence = |e: Option<usize>| e.map_or("none".into(), |e: usize| e.to_string());
@@ -52,9 +55,21 @@ pub fn train(args: &TrainArgs) -> Result<()> {
     report.planner = Some(planner);
     dir.write(&trained.outcome, &report, task.grid_size())?;
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        writeln!(std::io::stdout(), "{}", serde_json::to_string(&report)?)?;
     } else {
-        println!("{summary}\nwrote {}", dir.path().display());
+        writeln!(
+            std::io::stdout(),
+            "{summary}\nwrote {}",
+            dir.path().display()
+        )?;
+    }
+    if trained.outcome.stopped_early {
+        return Err(Interrupted(format!(
+            "interrupted after {} episodes; what was trained is saved in {}",
+            trained.outcome.episodes.len(),
+            dir.path().display()
+        ))
+        .into());
     }
     Ok(())
 }
