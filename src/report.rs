@@ -61,6 +61,10 @@ pub struct PlannerReport {
     pub train_seconds: f64,
     /// The full learner configuration.
     pub config: serde_json::Value,
+    /// Fingerprint of the grid task trained on (grid size, blocked cells, start, goal), for
+    /// trained planners.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub task_digest: Option<String>,
 }
 
 /// What driving the path in the physics world produced (docs/report.md).
@@ -161,21 +165,25 @@ impl PlannerReport {
             optimal: path.optimal,
             train_seconds,
             config,
+            task_digest: None,
         }
     }
 
     /// The report of a finished training run.
     pub fn trained(run: &Trained, seed: u64) -> serde_json::Result<PlannerReport> {
         let config = run.outcome.policy.config();
-        Ok(PlannerReport::new(
-            &config.algo,
-            seed,
-            run.outcome.episodes.len(),
-            run.convergence,
-            &run.greedy,
-            run.outcome.train_seconds,
-            serde_json::to_value(config)?,
-        ))
+        Ok(PlannerReport {
+            task_digest: Some(run.task_digest.clone()),
+            ..PlannerReport::new(
+                &config.algo,
+                seed,
+                run.outcome.episodes.len(),
+                run.convergence,
+                &run.greedy,
+                run.outcome.train_seconds,
+                serde_json::to_value(config)?,
+            )
+        })
     }
 
     /// The report of a saved policy's path (no training here: no convergence figures).

@@ -280,7 +280,9 @@ fn finished_run(
         planner: stored.planner.clone(),
         ..Report::new(&world.name, task)
     } == stored;
-    let same_run = planner.seed == seed && planner.config == serde_json::to_value(config).ok()?;
+    let same_run = planner.seed == seed
+        && planner.config == serde_json::to_value(config).ok()?
+        && planner.task_digest.as_deref() == Some(task.digest().as_str());
     (same_world && same_run).then_some(stored)
 }
 
@@ -309,16 +311,18 @@ fn run_line(report: &Report) -> String {
 /// run's `episodes.csv`, so a merge draws exactly what a single run draws) and `tables.md`.
 pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let written = |name: &str| format!("cannot write {}", out.join(name).display());
-    write_atomically(&out.join("results.json"), results.to_json()?.as_bytes())?;
-    write_atomically(&out.join("runs.csv"), results.runs_csv().as_bytes())?;
+    // Everything is read and drawn before the first file is replaced, so a damaged run folder
+    // fails the command without leaving a new results.json beside old tables.
     let curves = results
         .run_dir_names()
         .iter()
         .map(|name| Curves::load(&out.join(name)))
         .collect::<Result<Vec<_>>>()?;
+    write_atomically(&out.join("results.json"), results.to_json()?.as_bytes())?;
+    write_atomically(&out.join("runs.csv"), results.runs_csv().as_bytes())?;
     let notes = write_figures(out, results, &curves)?;
-    write_curves_rrd(out, results, &curves).with_context(|| written(CURVES_RRD))?;
+    write_curves_rrd(out, results, &curves)
+        .with_context(|| format!("cannot write {}", out.join(CURVES_RRD).display()))?;
     write_atomically(
         &out.join("tables.md"),
         tables_markdown(results, &notes).as_bytes(),

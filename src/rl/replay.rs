@@ -135,6 +135,9 @@ impl Batch {
     }
 }
 
+/// The largest priority stored (10 million transitions at the cap still sum exactly in f64).
+pub const PRIORITY_CAP: f64 = 1e12;
+
 /// The replay kinds as one type, so the learner has a single code path.
 #[derive(Clone, Debug)]
 pub enum Replay {
@@ -277,7 +280,14 @@ impl Replay {
                 ..
             } => {
                 for (&(_, slot), &e) in batch.source.iter().zip(abs_errors) {
+                    // A diverged network gives infinite or NaN errors: they are stored at the
+                    // cap, so sampling favours them without breaking the tree's sums.
                     let p = ((e + *mu) as f64).powf(*alpha as f64);
+                    let p = if p.is_finite() {
+                        p.min(PRIORITY_CAP)
+                    } else {
+                        PRIORITY_CAP
+                    };
                     *max_priority = max_priority.max(p);
                     tree.set(slot, p);
                 }
@@ -411,6 +421,33 @@ mod tests {
         assert!((replay.near_share().unwrap() - 0.45).abs() < 1e-6);
         replay.adapt_near_share(1.0, 0.4);
         assert_eq!(replay.near_share(), Some(0.0));
+    }
+
+    #[test]
+    fn infinite_and_nan_errors_are_stored_at_the_cap() {
+        let mut replay = Replay::Prioritized {
+            store: ReplayStore::new(4, 1),
+            tree: SumTree::new(4),
+            alpha: 0.6,
+            mu: 0.01,
+            beta: 1.0,
+            max_priority: 1.0,
+        };
+        for cell in 0..4 {
+            push(&mut replay, cell, false);
+        }
+        let mut batch = Batch::new(4, 1);
+        batch.source = vec![(0, 0), (0, 1), (0, 2), (0, 3)];
+        replay.update(&batch, &[f32::INFINITY, f32::NAN, 1e30, 0.5]);
+        let Replay::Prioritized { tree, .. } = &replay else {
+            unreachable!()
+        };
+        assert_eq!(tree.get(0), PRIORITY_CAP);
+        assert_eq!(tree.get(1), PRIORITY_CAP);
+        assert_eq!(tree.get(2), PRIORITY_CAP);
+        assert!(tree.get(3) > 0.0 && tree.get(3) < 1.0);
+        assert!(tree.total().is_finite());
+        replay.sample(&mut batch, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2));
     }
 
     #[test]

@@ -47,6 +47,8 @@ pub struct Trained {
     pub convergence: Convergence,
     /// The trained policy's greedy path on the task.
     pub greedy: GreedyPath,
+    /// [`Task::digest`] of the task it trained on.
+    pub task_digest: String,
 }
 
 /// Trains `config` on `task` with `seed`; `observe` sees every episode (and the learner, for
@@ -81,6 +83,7 @@ pub fn train_until(
     Trained {
         convergence: Convergence::of(&outcome.episodes),
         greedy: outcome.policy.greedy_on(task),
+        task_digest: task.digest(),
         outcome,
     }
 }

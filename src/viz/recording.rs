@@ -3,11 +3,16 @@
 //! writing it to a temporary file that is renamed only when the command succeeded.
 
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
+use rerun::sink::SinkFlushError;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::atomic_write::{check_target, folder_of, temporary_path};
+use crate::error::Interrupted;
 
 /// Where the Rerun log goes.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -28,7 +33,13 @@ pub enum LogTarget {
 pub struct Recording {
     stream: RecordingStream,
     file: Option<PendingFile>,
+    /// The viewer's address, for a streamed log.
+    viewer: Option<String>,
+    stop: Option<Arc<AtomicBool>>,
 }
+
+/// How long the final flush may wait for a viewer before the log is given up.
+pub const VIEWER_TIMEOUT: Duration = Duration::from_secs(10);
 
 struct PendingFile {
     tmp: PathBuf,
@@ -98,7 +109,17 @@ impl Recording {
         // The wall-clock timelines would only clutter the time panel and the file.
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
-        Ok(Recording { stream, file })
+        let viewer = match target {
+            LogTarget::Spawn => Some("the spawned viewer".to_string()),
+            LogTarget::Connect(url) => Some(url.clone()),
+            LogTarget::Save(_) | LogTarget::Off => None,
+        };
+        Ok(Recording {
+            stream,
+            file,
+            viewer,
+            stop: None,
+        })
     }
 
     /// The stream to log to (the `log_*` functions of this module take it).
@@ -106,12 +127,50 @@ impl Recording {
         &self.stream
     }
 
+    /// Gives up waiting for a viewer in [`Recording::finish`] as soon as `flag` is set.
+    pub fn stop_on(mut self, flag: Arc<AtomicBool>) -> Recording {
+        self.stop = Some(flag);
+        self
+    }
+
     /// Flushes everything (a saved file gets its footer), then moves a saved file into place;
-    /// returns its path.
+    /// returns its path. A viewer that takes in nothing for [`VIEWER_TIMEOUT`] (none listens
+    /// at the address, say), or Ctrl-C while waiting for it, ends the wait with an error.
     pub fn finish(mut self) -> Result<Option<PathBuf>> {
-        self.stream
-            .flush_blocking()
-            .context("cannot flush the Rerun log")?;
+        if let Some(viewer) = self.viewer.take() {
+            let started = Instant::now();
+            loop {
+                match self.stream.flush_with_timeout(Duration::from_millis(200)) {
+                    Ok(()) => break,
+                    Err(SinkFlushError::Timeout)
+                        if started.elapsed() < VIEWER_TIMEOUT
+                            && !self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) =>
+                    {
+                        continue;
+                    }
+                    Err(e) => {
+                        // Dropping the stream would wait for the viewer again, without end.
+                        std::mem::forget(self.stream);
+                        if self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
+                            return Err(Interrupted(format!(
+                                "interrupted while the Rerun log was delivered to {viewer}"
+                            ))
+                            .into());
+                        }
+                        bail!(
+                            "the Rerun log could not be delivered to {viewer} ({e}; waited {:.0} s): is a viewer running there?",
+                            started.elapsed().as_secs_f64()
+                        );
+                    }
+                }
+            }
+        }
+        if let Err(e) = self.stream.flush_blocking() {
+            let target = self.file.as_ref().map_or("the Rerun log".to_string(), |f| {
+                f.path.display().to_string()
+            });
+            bail!("cannot write {target}: {e} (is the disk full?)");
+        }
         self.stream.finalize_deferred_sinks();
         let file = self.file.take();
         drop(self.stream);

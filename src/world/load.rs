@@ -23,6 +23,8 @@ impl World {
         let bytes = std::fs::read(path).map_err(|e| fail(WorldProblem::Io(e)))?;
         let text = std::str::from_utf8(&bytes)
             .map_err(|e| fail(WorldProblem::NotText(e.valid_up_to())))?;
+        // Editors on Windows may start a UTF-8 file with a byte-order mark; it is not RON.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         World::from_ron(text, path)
     }
 

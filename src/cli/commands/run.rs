@@ -82,7 +82,8 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
         ),
         PlannerSource::Policy(policy) => (vec![policy.config().algo.clone()], viz::SIM_TIME),
     };
-    let recording = Recording::open(&config.log, &world.name, viz::blueprint(&names, timeline))?;
+    let recording = Recording::open(&config.log, &world.name, viz::blueprint(&names, timeline))?
+        .stop_on(interrupted());
     let rec = recording.stream();
     viz::log_scene(rec, world, task)?;
 
