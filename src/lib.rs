@@ -10,6 +10,7 @@ pub mod env;
 pub mod error;
 pub mod eval;
 pub mod grid;
+pub mod palette;
 pub mod report;
 pub mod rl;
 pub mod run;
