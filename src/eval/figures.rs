@@ -10,6 +10,7 @@ use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::curves::{Curves, MeanCurve};
 use super::results::{Results, WorldMap};
 use crate::grid::Cell;
 
@@ -55,83 +56,6 @@ const BLOCKED: RGBColor = RGBColor(0x3b, 0x6f, 0xb6);
 const GOAL: RGBColor = RGBColor(0xf2, 0xc2, 0x00);
 const START: RGBColor = RGBColor(0xd6, 0x27, 0x28);
 const OTHER_PATH: RGBColor = RGBColor(0x80, 0x80, 0x80);
-
-/// A run's per-episode series, read back from its `episodes.csv`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Curves {
-    /// Steps per episode.
-    pub steps: Vec<f64>,
-    /// Return per episode under the paper's reward table.
-    pub return_paper: Vec<f64>,
-}
-
-impl Curves {
-    /// Parses the `episodes.csv` written by `write_run_dir`, finding columns by header name.
-    pub fn from_episodes_csv(text: &str) -> Result<Curves> {
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-        let column = |name: &str| {
-            header
-                .iter()
-                .position(|h| *h == name)
-                .ok_or_else(|| anyhow!("episodes.csv has no `{name}` column"))
-        };
-        let (steps_at, return_at) = (column("steps")?, column("return_paper")?);
-        let mut curves = Curves::default();
-        for (i, line) in lines.enumerate().filter(|(_, l)| !l.is_empty()) {
-            let fields: Vec<&str> = line.split(',').collect();
-            let number = |at: usize| -> Result<f64> {
-                fields
-                    .get(at)
-                    .and_then(|f| f.parse().ok())
-                    .ok_or_else(|| anyhow!("episodes.csv line {}: bad number", i + 2))
-            };
-            curves.steps.push(number(steps_at)?);
-            curves.return_paper.push(number(return_at)?);
-        }
-        Ok(curves)
-    }
-
-    /// Reads `run_dir/episodes.csv`.
-    pub fn load(run_dir: &Path) -> Result<Curves> {
-        let path = run_dir.join("episodes.csv");
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        Curves::from_episodes_csv(&text).with_context(|| path.display().to_string())
-    }
-}
-
-/// Per-episode mean and sample std over the series that reach that episode.
-struct Band {
-    mean: Vec<f64>,
-    std: Vec<f64>,
-}
-
-impl Band {
-    fn over(series: &[&[f64]]) -> Band {
-        let len = series.iter().map(|s| s.len()).max().unwrap_or(0);
-        let (mut mean, mut std) = (Vec::with_capacity(len), Vec::with_capacity(len));
-        for i in 0..len {
-            let values: Vec<f64> = series.iter().filter_map(|s| s.get(i).copied()).collect();
-            let spread = super::Spread::of(values).unwrap_or(super::Spread {
-                n: 0,
-                mean: 0.0,
-                std: 0.0,
-            });
-            mean.push(spread.mean);
-            std.push(spread.std);
-        }
-        Band { mean, std }
-    }
-
-    fn low(&self) -> impl Iterator<Item = f64> + '_ {
-        self.mean.iter().zip(&self.std).map(|(m, s)| m - s)
-    }
-
-    fn high(&self) -> impl Iterator<Item = f64> + '_ {
-        self.mean.iter().zip(&self.std).map(|(m, s)| m + s)
-    }
-}
 
 /// A step of 1, 2 or 5 times a power of ten that cuts `span` into about `lines` pieces.
 fn grid_step(span: f64, lines: f64) -> f64 {
@@ -191,7 +115,7 @@ fn draw_png(
 
 /// One curve figure's content: bands (drawn translucent) and mean lines.
 struct CurvePlot<'a> {
-    curves: Vec<(&'a str, &'a Band)>,
+    curves: Vec<(&'a str, &'a MeanCurve)>,
     with_bands: bool,
     optimum: Option<f64>,
     x_max: f64,
@@ -391,11 +315,11 @@ pub fn write_figures(out: &Path, results: &Results, curves: &[Curves]) -> Result
             ),
         ];
         for (slug, quantity, pick, optimum, floor_at_zero) in metrics {
-            let bands: Vec<(&str, usize, Band)> = groups
+            let bands: Vec<(&str, usize, MeanCurve)> = groups
                 .iter()
                 .map(|(algo, runs)| {
                     let series: Vec<&[f64]> = runs.iter().map(|&i| pick(&curves[i])).collect();
-                    (*algo, runs.len(), Band::over(&series))
+                    (*algo, runs.len(), MeanCurve::over_runs(series))
                 })
                 .collect();
             let x_max = bands
@@ -518,16 +442,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn curves_are_read_by_column_name() {
-        let csv = "episode,steps,return_train,return_paper,reached_goal\n1,12,-1.0,2.5,true\n2,8,0.5,1.5,false\n";
-        let c = Curves::from_episodes_csv(csv).unwrap();
-        assert_eq!(c.steps, [12.0, 8.0]);
-        assert_eq!(c.return_paper, [2.5, 1.5]);
-        assert!(Curves::from_episodes_csv("episode,steps\n1,2\n").is_err());
-        assert!(Curves::from_episodes_csv("steps,return_paper\nx,1\n").is_err());
-    }
-
-    #[test]
     fn grid_steps_are_round_numbers() {
         assert_eq!(grid_step(4000.0, 8.0), 500.0);
         assert_eq!(grid_step(600.0, 8.0), 100.0);
@@ -543,13 +457,5 @@ mod tests {
         assert_eq!((path, n), (&b[..], 2));
         let (path, n) = modal_path(&[&a, &b]).unwrap();
         assert_eq!((path, n), (&a[..], 1));
-    }
-
-    #[test]
-    fn bands_cover_runs_of_different_lengths() {
-        let band = Band::over(&[&[2.0, 4.0], &[4.0]]);
-        assert_eq!(band.mean, [3.0, 4.0]);
-        assert!((band.std[0] - 2f64.sqrt()).abs() < 1e-12);
-        assert_eq!(band.std[1], 0.0);
     }
 }

@@ -1,14 +1,15 @@
 //! The Rerun recordings of `rover-sim eval`: with `--rrd`, each run's `run.rrd` (its map and
 //! A* path, the training curves on the `episode` timeline, the final Q-map and greedy path),
-//! and always the sweep's `curves.rrd`, the viewer's counterpart of the PNG curves: every
-//! run's steps and return per episode and each planner's mean over seeds. The archetypes
-//! themselves are built in `crate::viz`; this module only decides what goes into which file.
+//! and always the sweep's `curves.rrd`, the viewer's counterpart of the curve figures: every
+//! run's steps and return per episode and each planner's mean over seeds (the figures' rule,
+//! [`MeanCurve`]). The archetypes themselves are built in `crate::viz`; this module only
+//! decides what goes into which file.
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use super::figures::Curves;
+use super::curves::{Curves, MeanCurve};
 use super::results::Results;
 use crate::env::GridEnv;
 use crate::grid::{OccupancyGrid, shortest_path};
@@ -90,34 +91,11 @@ pub fn write_curves_rrd(out: &Path, results: &Results, curves: &[Curves]) -> Res
                     let series = format!("seed{seed}");
                     viz::log_sweep_curve(rec, world, metric, (algo, algo_index), &series, pick(c))?;
                 }
-                let mean = mean_curve(runs.iter().map(|(_, c)| pick(c)));
+                let mean = MeanCurve::over_runs(runs.iter().map(|(_, c)| pick(c))).mean;
                 viz::log_sweep_curve(rec, world, metric, (algo, algo_index), "mean", &mean)?;
             }
         }
     }
     recording.finish()?;
     Ok(())
-}
-
-/// The mean of several curves, episode by episode, over the episodes all of them have.
-fn mean_curve<'a>(curves: impl Iterator<Item = &'a [f64]> + Clone) -> Vec<f64> {
-    let count = curves.clone().count();
-    let len = curves.clone().map(<[f64]>::len).min().unwrap_or(0);
-    (0..len)
-        .map(|i| curves.clone().map(|c| c[i]).sum::<f64>() / count as f64)
-        .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_mean_curve_stops_at_the_shortest_run() {
-        let a = [1.0, 2.0, 3.0];
-        let b = [3.0, 4.0];
-        let mean = mean_curve([&a[..], &b[..]].into_iter());
-        assert_eq!(mean, vec![2.0, 3.0]);
-        assert!(mean_curve(std::iter::empty::<&[f64]>()).is_empty());
-    }
 }

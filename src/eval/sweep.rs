@@ -12,7 +12,8 @@ use anyhow::{Context, Result, anyhow, bail};
 use rayon::prelude::*;
 
 use super::Shard;
-use super::figures::{Curves, write_figures};
+use super::curves::Curves;
+use super::figures::write_figures;
 use super::recordings::{CURVES_RRD, RUN_RRD, write_curves_rrd, write_run_rrd};
 use super::results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 use super::tables::tables_markdown;
