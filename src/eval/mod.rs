@@ -1,7 +1,7 @@
-//! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge, the paper's tables, PNG figures and Rerun recordings.
+//! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge, the paper's tables, PNG and SVG figures and Rerun recordings.
 pub use command::run_command;
 pub use curves::{Curves, MeanCurve};
-pub use figures::{FigureNote, PALETTE, write_figures};
+pub use figures::{FigureNote, write_figures};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
 pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap, run_dir_name};

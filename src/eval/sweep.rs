@@ -312,8 +312,9 @@ fn run_line(report: &Report) -> String {
 }
 
 /// Writes the files of an output folder from `results` and the run folders already in it:
-/// `results.json`, `runs.csv`, `figures/*.png` and `curves.rrd` (curves read back from each
-/// run's `episodes.csv`, so a merge draws exactly what a single run draws) and `tables.md`.
+/// `results.json`, `runs.csv`, `figures/` (PNG and SVG) and `curves.rrd` (curves read back
+/// from each run's `episodes.csv`, so a merge draws exactly what a single run draws) and
+/// `tables.md`.
 pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let written = |name: &str| format!("cannot write {}", out.join(name).display());

@@ -1,12 +1,13 @@
 //! `tables.md`: the paper's Tables 2-6 computed from [`Results`] (mean and sample spread over
-//! seeds, the percentage against `ddqn`, the paper's numbers beside ours), and the legend of
-//! the figures, which carry no text of their own.
+//! seeds, the percentage against `ddqn`, the paper's numbers beside ours), and the table of
+//! the figures and what each shows.
 
 use std::fmt::Write as _;
 
 use super::figures::FigureNote;
 use super::paper::{PAPER_ABLATION, paper_ablation, paper_row};
 use super::results::{Results, WorldMap};
+use crate::palette;
 
 /// Mean and sample standard deviation (n - 1) of some values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -413,15 +414,16 @@ fn figures_legend(md: &mut String, figures: &[FigureNote]) {
     let _ = writeln!(
         md,
         "## Figures\n\n\
-         The PNGs in `figures/` carry no text (no font is bundled or looked up, so they render \
-         the same on any machine); this section is their legend. Curve figures: x is the \
-         episode, from 1 at the left edge to the last episode at the right; light grey lines \
-         mark the grid spacing given below, a dark grey line marks y = 0. Each planner's curve \
-         is the mean over seeds per episode with a band of ± one standard deviation; the dashed \
-         green line is the optimum (A* moves on step figures, the paper return of the A* path, \
-         0.20 (L - 1) + 0.70, on return figures). Map figures: row 0 at the bottom; blocked \
-         cells blue, free cells light grey, start a red disc, goal a yellow square; the thick \
-         black line is the greedy path most seeds share, thin grey lines the other seeds' paths.\n"
+         Every figure in `figures/` is a PNG with an SVG of the same name beside it (its text \
+         kept as text), and carries its own title, axis labels with units, tick labels and \
+         legend, set in the DejaVu Sans font bundled with rover-sim. Curve figures: x is the \
+         episode; each planner's curve is its mean over seeds per episode, each episode \
+         averaged over the runs that reached it (the legend says when fewer runs contribute), \
+         with a band of ± one standard deviation on the single-planner figures; the dashed grey \
+         line is the optimum (A* moves on step figures, the A* path's return under the paper's \
+         reward table on return figures). Map figures: row 0 at the bottom; the thick line in \
+         the planner's colour is the greedy path most seeds share, thin lines the other seeds' \
+         paths.\n"
     );
     let _ = writeln!(md, "| file | shows | x | y |\n|---|---|---|---|");
     for f in figures {
@@ -429,12 +431,19 @@ fn figures_legend(md: &mut String, figures: &[FigureNote]) {
     }
     let _ = writeln!(
         md,
-        "\nColours of the planners in the `all-planners` figures:\n"
+        "\nColours of the planners (the same in every figure):\n"
     );
     let _ = writeln!(md, "| planner | colour |\n|---|---|");
-    for (algo, name, hex) in super::figures::PALETTE {
-        let _ = writeln!(md, "| {algo} | {name} (`{hex}`) |");
+    for (algo, swatch) in palette::PLANNERS {
+        let _ = writeln!(md, "| {algo} | {} (`{}`) |", swatch.name, swatch.hex());
     }
+    let optimum = palette::OPTIMUM;
+    let _ = writeln!(
+        md,
+        "| A* optimum | {} (`{}`) |",
+        optimum.name,
+        optimum.hex()
+    );
     md.push('\n');
 }
 

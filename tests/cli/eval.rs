@@ -195,6 +195,12 @@ fn eval_writes_results_csv_run_folders_and_figures_that_agree() {
     for entry in std::fs::read_dir(dir.join("figures")).unwrap() {
         let path = entry.unwrap().path();
         let bytes = std::fs::read(&path).unwrap();
+        // Each PNG has an SVG twin of the same name; the legend lists the PNG.
+        if path.extension().is_some_and(|e| e == "svg") {
+            assert!(bytes.starts_with(b"<svg"), "{} is an SVG", path.display());
+            assert!(path.with_extension("png").is_file(), "{}", path.display());
+            continue;
+        }
         assert!(
             bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
             "{} is a PNG",
