@@ -2,8 +2,7 @@
 //! ranges and ticks, the series and cells to draw, and the legend entries with their
 //! colours from [`crate::palette`]. `curves.rs` and `maps.rs` only turn these into pixels.
 
-use crate::eval::MeanCurve;
-use crate::eval::WorldMap;
+use crate::eval::{MeanCurve, WorldMap};
 use crate::grid::Cell;
 use crate::palette;
 

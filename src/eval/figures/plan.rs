@@ -110,17 +110,17 @@ pub fn astar_paper_return(moves: usize) -> f64 {
     events.map(|e| f64::from(table.reward(e))).sum()
 }
 
-fn plan_curves(
+fn plan_curves<'a>(
     world: &WorldMap,
     groups: &[(&str, Vec<usize>)],
-    curves: &[Curves],
+    curves: &'a [Curves],
     metric: Metric,
 ) -> Vec<Planned> {
-    let pick = |c: &Curves| -> Vec<f64> {
+    let pick = |c: &'a Curves| -> &'a [f64] {
         if metric == STEPS {
-            c.steps.clone()
+            &c.steps
         } else {
-            c.return_paper.clone()
+            &c.return_paper
         }
     };
     let optimum = if metric == STEPS {
@@ -138,11 +138,8 @@ fn plan_curves(
     let means: Vec<(&str, MeanCurve)> = groups
         .iter()
         .map(|(algo, runs)| {
-            let series: Vec<Vec<f64>> = runs.iter().map(|&i| pick(&curves[i])).collect();
-            (
-                *algo,
-                MeanCurve::over_runs(series.iter().map(Vec::as_slice)),
-            )
+            let series = runs.iter().map(|&i| pick(&curves[i]));
+            (*algo, MeanCurve::over_runs(series))
         })
         .collect();
     let all: Vec<&MeanCurve> = means.iter().map(|(_, m)| m).collect();
