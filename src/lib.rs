@@ -13,6 +13,7 @@ pub mod env;
 pub mod error;
 pub mod eval;
 pub mod grid;
+pub mod palette;
 pub mod plan;
 pub mod report;
 pub mod rl;

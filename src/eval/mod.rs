@@ -1,6 +1,7 @@
 //! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge,
-//! the paper's tables, PNG figures and the sweep's Rerun recordings.
-pub use figures::{Curves, FigureNote, PALETTE, write_figures};
+//! the paper's tables, PNG and SVG figures and the sweep's Rerun recordings.
+pub use curves::{Curves, MeanCurve};
+pub use figures::{FigureNote, write_figures};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
 pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
@@ -8,6 +9,7 @@ pub use shard::{Shard, ShardError};
 pub use sweep::{MAX_JOBS, Sweep, SweepOptions, parse_algos, write_outputs};
 pub use tables::{AlgoSummary, Spread, tables_markdown};
 
+mod curves;
 mod figures;
 mod merge;
 mod paper;

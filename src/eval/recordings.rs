@@ -1,14 +1,15 @@
 //! The Rerun recordings of `rover-sim eval`: with `--rrd`, each run's `run.rrd` (its map and
 //! A* path, the training curves on the `episode` timeline, the final Q-map and greedy path),
-//! and always the sweep's `curves.rrd`, the viewer's counterpart of the PNG curves: every
-//! run's steps and return per episode and each planner's mean over seeds. The archetypes
-//! themselves are built in `crate::viz`; this module only decides what goes into which file.
+//! and always the sweep's `curves.rrd`, the viewer's counterpart of the curve figures: every
+//! run's steps and return per episode and each planner's mean over seeds (the figures' rule,
+//! [`MeanCurve`]). The archetypes themselves are built in `crate::viz`; this module only
+//! decides what goes into which file.
 
 use std::path::Path;
 
 use anyhow::Result;
 
-use super::figures::Curves;
+use super::curves::{Curves, MeanCurve};
 use super::results::Results;
 use crate::grid::Task;
 use crate::rl::{QMap, Trained};
@@ -37,7 +38,7 @@ pub fn write_run_rrd(
     )?;
     let rec = recording.stream();
     viz::log_scene(rec, world, task)?;
-    viz::log_training_series(rec, &algo, 0, &task.grid)?;
+    viz::log_training_series(rec, &algo, &task.grid)?;
     viz::log_optimum(rec, task.shortest_moves(), outcome.episodes.len())?;
     for record in &outcome.episodes {
         viz::log_episode(rec, &algo, record)?;
@@ -64,7 +65,7 @@ pub fn write_curves_rrd(out: &Path, results: &Results, curves: &[Curves]) -> Res
     )?;
     let rec = recording.stream();
     for world in &worlds {
-        for (algo_index, algo) in results.sweep.algos.iter().enumerate() {
+        for algo in &results.sweep.algos {
             let runs: Vec<(u64, &Curves)> = results
                 .run_indices_of(world, algo)
                 .into_iter()
@@ -84,36 +85,13 @@ pub fn write_curves_rrd(out: &Path, results: &Results, curves: &[Curves]) -> Res
             for (metric, pick) in metrics {
                 for (seed, c) in &runs {
                     let series = format!("seed{seed}");
-                    viz::log_sweep_curve(rec, world, metric, (algo, algo_index), &series, pick(c))?;
+                    viz::log_sweep_curve(rec, world, metric, algo, &series, pick(c))?;
                 }
-                let mean = mean_curve(runs.iter().map(|(_, c)| pick(c)));
-                viz::log_sweep_curve(rec, world, metric, (algo, algo_index), "mean", &mean)?;
+                let mean = MeanCurve::over_runs(runs.iter().map(|(_, c)| pick(c))).mean;
+                viz::log_sweep_curve(rec, world, metric, algo, "mean", &mean)?;
             }
         }
     }
     recording.finish()?;
     Ok(())
-}
-
-/// The mean of several curves, episode by episode, over the episodes all of them have.
-fn mean_curve<'a>(curves: impl Iterator<Item = &'a [f64]> + Clone) -> Vec<f64> {
-    let count = curves.clone().count();
-    let len = curves.clone().map(<[f64]>::len).min().unwrap_or(0);
-    (0..len)
-        .map(|i| curves.clone().map(|c| c[i]).sum::<f64>() / count as f64)
-        .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_mean_curve_stops_at_the_shortest_run() {
-        let a = [1.0, 2.0, 3.0];
-        let b = [3.0, 4.0];
-        let mean = mean_curve([&a[..], &b[..]].into_iter());
-        assert_eq!(mean, vec![2.0, 3.0]);
-        assert!(mean_curve(std::iter::empty::<&[f64]>()).is_empty());
-    }
 }

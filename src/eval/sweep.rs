@@ -13,7 +13,8 @@ use anyhow::{Context, Result, anyhow, bail};
 use rayon::prelude::*;
 
 use super::Shard;
-use super::figures::{Curves, write_figures};
+use super::curves::Curves;
+use super::figures::write_figures;
 use super::recordings::{CURVES_RRD, RUN_RRD, write_curves_rrd, write_run_rrd};
 use super::results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 use super::tables::tables_markdown;
@@ -307,8 +308,9 @@ fn run_line(report: &Report) -> String {
 }
 
 /// Writes the files of an output folder from `results` and the run folders already in it:
-/// `results.json`, `runs.csv`, `figures/*.png` and `curves.rrd` (curves read back from each
-/// run's `episodes.csv`, so a merge draws exactly what a single run draws) and `tables.md`.
+/// `results.json`, `runs.csv`, `figures/` (PNG and SVG) and `curves.rrd` (curves read back
+/// from each run's `episodes.csv`, so a merge draws exactly what a single run draws) and
+/// `tables.md`.
 pub fn write_outputs(out: &Path, results: &Results) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     // Everything is read and drawn before the first file is replaced, so a damaged run folder

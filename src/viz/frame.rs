@@ -21,17 +21,6 @@ pub(super) const PATH: Color = rgb(255, 220, 60);
 pub(super) const WAYPOINT: Color = rgb(255, 255, 255);
 pub(super) const ROVER: Color = rgb(40, 220, 230);
 pub(super) const TRAIL: Color = rgb(230, 80, 200);
-/// One colour per trained planner, in `--algo` order.
-pub(super) const PLANNER_COLORS: [Color; 8] = [
-    rgb(255, 160, 40),
-    rgb(80, 160, 255),
-    rgb(120, 220, 90),
-    rgb(230, 80, 200),
-    rgb(240, 230, 80),
-    rgb(160, 110, 255),
-    rgb(80, 220, 210),
-    rgb(240, 90, 90),
-];
 
 pub(super) const fn rgb(r: u8, g: u8, b: u8) -> Color {
     Color(rerun::datatypes::Rgba32::from_rgb(r, g, b))
@@ -53,9 +42,10 @@ pub(super) fn pale(color: Color) -> Color {
     rgb(r / 2 + 128, g / 2 + 128, b / 2 + 128)
 }
 
-/// The colour of the `index`-th trained planner.
-pub(super) fn planner_color(index: usize) -> Color {
-    PLANNER_COLORS[index % PLANNER_COLORS.len()]
+/// A planner's colour, the same as in the figures (`crate::palette`).
+pub(super) fn planner_color(algo: &str) -> Color {
+    let [r, g, b] = crate::palette::planner_rgb(algo);
+    rgb(r, g, b)
 }
 
 /// RGBA pixels of the blocked cells, image row 0 = the top grid row.

@@ -98,7 +98,7 @@ mod tests {
         let policy = Learner::new(config, &env, 1).policy_view();
         let qmap = QMap::of(&policy, &task).unwrap();
         let (rec, storage) = rerun::RecordingStreamBuilder::new(APP_ID).memory().unwrap();
-        log_training_series(&rec, "iddqn", 0, &task.grid).unwrap();
+        log_training_series(&rec, "iddqn", &task.grid).unwrap();
         log_q_map(&rec, "iddqn", 7, &task.grid, &qmap).unwrap();
         rec.flush_blocking().unwrap();
         let vectors = Arrows2D::descriptor_vectors().component;

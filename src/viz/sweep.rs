@@ -8,12 +8,12 @@ use super::frame::{pale, planner_color};
 
 /// One curve of an evaluation sweep on the `episode` timeline, at
 /// `curves/<world>/<metric>/<algo>/<series>`: `series` is `seed<k>` (a thin, pale line) or
-/// `mean` (the planner's colour, thick). `algo_index` picks the colour, as in `--algo` order.
+/// `mean` (the planner's colour, thick). The planner's colour is the figures' (`crate::palette`).
 pub fn log_sweep_curve(
     rec: &RecordingStream,
     world: &str,
     metric: &str,
-    (algo, algo_index): (&str, usize),
+    algo: &str,
     series: &str,
     values: &[f64],
 ) -> RecordingStreamResult<()> {
@@ -21,7 +21,7 @@ pub fn log_sweep_curve(
         return Ok(());
     }
     let path = format!("curves/{world}/{metric}/{algo}/{series}");
-    let color = planner_color(algo_index);
+    let color = planner_color(algo);
     let (color, width) = if series == "mean" {
         (color, 2.5)
     } else {

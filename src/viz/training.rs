@@ -21,10 +21,9 @@ use crate::rl::{EpisodeRecord, QMap};
 pub fn log_training_series(
     rec: &RecordingStream,
     algo: &str,
-    index: usize,
     grid: &OccupancyGrid,
 ) -> RecordingStreamResult<()> {
-    let color = planner_color(index);
+    let color = planner_color(algo);
     // The second series of a shared plot in a paler shade of the planner's colour.
     let pale = pale(color);
     for (leaf, name, color) in [

@@ -112,7 +112,7 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
         }
         PlannerSource::Policy(policy) => {
             let algo = &policy.config().algo;
-            viz::log_training_series(rec, algo, 0, &task.grid)?;
+            viz::log_training_series(rec, algo, &task.grid)?;
             if let Some(qmap) = QMap::of(policy, task) {
                 viz::log_q_map(rec, algo, policy.config().episodes, &task.grid, &qmap)?;
             }
@@ -161,7 +161,7 @@ fn train_all(
     let longest = configs.iter().map(|c| c.episodes).max().unwrap_or(1);
     viz::log_optimum(rec, task.shortest_moves(), longest)?;
     let mut trained = Vec::new();
-    for (index, learner_config) in configs.iter().enumerate() {
+    for learner_config in configs {
         if stop.load(Ordering::SeqCst) {
             eprintln!(
                 "rover-sim: interrupted; {} not trained",
@@ -170,7 +170,7 @@ fn train_all(
             continue;
         }
         let algo = learner_config.algo.clone();
-        viz::log_training_series(rec, &algo, index, &task.grid)?;
+        viz::log_training_series(rec, &algo, &task.grid)?;
         let mut progress =
             TrainingProgress::new(learner_config.episodes, &format!("{} {algo}", world.name));
         let mut failure: Option<anyhow::Error> = None;
