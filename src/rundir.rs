@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::atomic_write::write_atomically;
 use crate::error::RunDirError;
 use crate::report::Report;
-use crate::rl::{EpisodeRecord, TrainOutcome};
+use crate::rl::{EpisodeRecord, Policy, TrainOutcome};
 
 /// The files of a run folder, in the order they are written.
 pub const RUN_FILES: [&str; 4] = [
@@ -77,14 +77,20 @@ impl RunDir {
         Ok(())
     }
 
-    /// The report of a finished run (report.json is the last file a run writes, and every
-    /// other file must be there too), or `None` when the folder holds no finished run.
+    /// The report of a finished run (report.json is the last file a run writes; every other
+    /// file must be there and whole), or `None` when the folder holds no finished run.
     pub fn finished_report(&self) -> Option<Report> {
         if !RUN_FILES.iter().all(|f| self.path.join(f).is_file()) {
             return None;
         }
         let text = std::fs::read_to_string(self.path.join("report.json")).ok()?;
-        serde_json::from_str(&text).ok()
+        let report: Report = serde_json::from_str(&text).ok()?;
+        // The other files must be whole too: one row per episode, a policy that loads.
+        let episodes = std::fs::read_to_string(self.path.join("episodes.csv")).ok()?;
+        let rows = episodes.lines().count().saturating_sub(1);
+        let complete = report.planner.as_ref().is_some_and(|p| p.episodes == rows)
+            && Policy::load(&self.path.join("policy.safetensors")).is_ok();
+        complete.then_some(report)
     }
 }
 

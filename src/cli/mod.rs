@@ -13,12 +13,17 @@ mod progress;
 
 use std::io::Write;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, anyhow};
 use clap::Parser;
 
 /// Parses the command line and runs it.
 pub fn run() -> Result<()> {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version print to stdout and exit 0.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => return Err(anyhow!(one_line(&e))),
+    };
     // No subcommand is the main job.
     let result = match cli.command.unwrap_or(Command::Run(cli.run)) {
         Command::Run(args) => commands::run::main_job(&args),
@@ -32,4 +37,13 @@ pub fn run() -> Result<()> {
     // What stdout still buffers is written now, so that a full disk is an error, not lost.
     let flushed = std::io::stdout().flush().context("cannot write to stdout");
     result.and(flushed)
+}
+
+/// A clap usage error as one line: its first line, without clap's `error: ` (the binary adds
+/// its own prefix), pointing at `--help` for the usage clap would print below it.
+fn one_line(error: &clap::Error) -> String {
+    let rendered = error.render().to_string();
+    let first = rendered.lines().next().unwrap_or("invalid arguments");
+    let first = first.strip_prefix("error: ").unwrap_or(first);
+    format!("{first} (see --help)")
 }

@@ -188,6 +188,21 @@ impl Results {
         let shard = results.sweep.shard;
         Shard::new(shard.index, shard.count)
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        // Names become folder names (merge copies run folders by them): none may leave `dir`.
+        let worlds = results
+            .sweep
+            .worlds
+            .iter()
+            .map(|w| ("world", w.name.as_str()));
+        let algos = results.sweep.algos.iter().map(|a| ("planner", a.as_str()));
+        let runs = results.runs.iter().flat_map(|r| {
+            [("world", r.world.as_str())]
+                .into_iter()
+                .chain(r.planner.iter().map(|p| ("planner", p.algo.as_str())))
+        });
+        for (what, name) in worlds.chain(algos).chain(runs) {
+            RunDir::check_component(what, name).with_context(|| path.display().to_string())?;
+        }
         Ok(results)
     }
 

@@ -274,9 +274,17 @@ mod tests {
 
     #[test]
     fn wrap_stays_in_range() {
+        use std::f32::consts::{PI, TAU};
         for k in -50..50 {
-            let a = wrap(k as f32 * 0.7);
-            assert!(a > -std::f32::consts::PI - 1e-6 && a <= std::f32::consts::PI + 1e-6);
+            let raw = k as f32 * 0.7;
+            let a = wrap(raw);
+            assert!(a > -PI - 1e-6 && a <= PI + 1e-6);
+            // The same direction: a differs from raw by a whole number of turns.
+            let turns = (raw - a) / TAU;
+            assert!((turns - turns.round()).abs() < 1e-4, "{raw} -> {a}");
         }
+        assert!((wrap(1.5 * PI) + 0.5 * PI).abs() < 1e-5);
+        assert!((wrap(-1.5 * PI) - 0.5 * PI).abs() < 1e-5);
+        assert!((wrap(0.5) - 0.5).abs() < 1e-7);
     }
 }

@@ -171,22 +171,57 @@ fn unreachable_goal() {
     assert_rejected(wall.as_bytes(), "goal unreachable");
 }
 
+/// A refused command line: exit code 2, one line on stderr, nothing on stdout, no panic.
+fn assert_refused(args: &[&str], expect: &str) {
+    let out = rover_sim(args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(stdout(&out).is_empty(), "{args:?}: nothing on stdout");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: one line: {err}"
+    );
+    assert!(err.contains(expect), "{args:?}: {err}");
+}
+
 #[test]
 fn missing_file_and_bad_flags() {
-    let out = rover_sim(&["grid", "--world", "no/such/world.ron"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("no such file"), "{}", stderr(&out));
-    let out = rover_sim(&["grid", "--wrold", "simple.ron"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(!stderr(&out).contains("panicked"));
-    let out = rover_sim(&["train", "--world", "tiny.ron", "--algo", "nope"]);
-    assert_eq!(out.status.code(), Some(2));
-    let out = rover_sim(&["train", "--world", "tiny.ron", "--set", "gama=0.9"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("unknown hyperparameter `gama`"),
-        "{}",
-        stderr(&out)
+    assert_refused(&["grid", "--world", "no/such/world.ron"], "no such file");
+    // A path with a folder part is never replaced by the bundled world of its file name.
+    assert_refused(&["grid", "--world", "no/such/complex.ron"], "no such file");
+    assert_refused(&["grid", "--wrold", "simple.ron"], "--wrold");
+    assert_refused(&["train", "--world", "tiny.ron", "--algo", "nope"], "nope");
+    assert_refused(&["train", "--world", "tiny.ron", "--seed", "-3"], "-3");
+    assert_refused(
+        &["train", "--world", "tiny.ron", "--set", "gama=0.9"],
+        "unknown hyperparameter `gama`",
+    );
+    assert_refused(
+        &[
+            "train",
+            "--world",
+            "tiny.ron",
+            "--episodes",
+            "18446744073709551615",
+        ],
+        "episodes must be between 1 and 10000000",
+    );
+    for (set, key) in [
+        ("learning_rate_end=-0.001", "learning_rate_end"),
+        ("epsilon_start=1.5", "epsilon_start"),
+        ("max_grad_norm=-1", "max_grad_norm"),
+        ("buffer_size=100000000000", "buffer_size"),
+        ("hidden=[100000000]", "hidden"),
+    ] {
+        assert_refused(&["train", "--world", "tiny.ron", "--set", set], key);
+    }
+    assert_refused(
+        &[
+            "eval", "--world", "tiny.ron", "--jobs", "100000", "--seeds", "1",
+        ],
+        "--jobs 100000",
     );
 }
 

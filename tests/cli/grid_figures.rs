@@ -236,14 +236,31 @@ fn a_non_square_grid_keeps_columns_and_rows_apart() {
 }
 
 #[test]
-fn same_seed_and_actions_give_the_same_steps() {
+fn reset_forgets_the_episode_so_the_same_actions_give_the_same_steps() {
     let (_, task) = Task::resolve("worlds/complex.ron").unwrap();
-    let run = || {
-        let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
+    let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
+    let actions: Vec<Action> = (0..500)
+        .map(|i| Action::from_index((i * 7 + i / 3) % 4))
+        .collect();
+    let episode = |env: &mut GridEnv| {
         env.reset(Some(9));
-        (0..500)
-            .map(|i| env.step(Action::from_index((i * 7 + i / 3) % 4)))
-            .collect::<Vec<_>>()
+        actions.iter().map(|&a| env.step(a)).collect::<Vec<_>>()
     };
-    assert_eq!(run(), run());
+    let first = episode(&mut env);
+    // The second episode runs on the same env: every cell visited in the first must count
+    // as fresh again, and the reward floor and step count start over.
+    let second = episode(&mut env);
+    assert_eq!(first, second);
+    let fresh = GridEnv::for_task(&task, RewardPreset::Paper);
+    assert_eq!(fresh.agent(), task.start);
+    assert!(
+        first
+            .iter()
+            .any(|s| s.event == rover_sim::env::MoveEvent::Revisit)
+    );
+    assert!(
+        first
+            .iter()
+            .any(|s| s.event == rover_sim::env::MoveEvent::Fresh)
+    );
 }

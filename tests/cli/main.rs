@@ -2,6 +2,7 @@
 
 mod bad_input;
 mod eval;
+mod failures;
 mod grid_figures;
 mod planners;
 mod rerun_logs;

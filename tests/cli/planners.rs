@@ -74,3 +74,36 @@ fn train_writes_its_run_folder_and_report() {
         "cells are [col, row] from the start"
     );
 }
+
+#[test]
+fn the_same_seed_writes_the_same_files_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let train = |out: &str| {
+        let out = rover_sim(&[
+            "train",
+            "--world",
+            "tiny.ron",
+            "--algo",
+            "iddqn",
+            "--seed",
+            "5",
+            "--episodes",
+            "30",
+            "--out",
+            out,
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    };
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    train(a.to_str().unwrap());
+    train(b.to_str().unwrap());
+    for file in ["config.json", "episodes.csv", "policy.safetensors"] {
+        let read =
+            |d: &std::path::Path| std::fs::read(d.join("tiny__iddqn__5").join(file)).unwrap();
+        assert_eq!(
+            read(&a),
+            read(&b),
+            "{file} differs between two runs of seed 5"
+        );
+    }
+}
