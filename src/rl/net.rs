@@ -96,8 +96,13 @@ impl Mlp {
             if l == layers - 1 {
                 bound *= output_scale;
             }
+            // A zero scale (`output_init_scale = 0`) starts the layer at zero.
             w.push(DMatrix::from_fn(fan_out, fan_in, |_, _| {
-                rng.random_range(-bound..bound)
+                if bound > 0.0 {
+                    rng.random_range(-bound..bound)
+                } else {
+                    0.0
+                }
             }));
             b.push(DVector::zeros(fan_out));
         }
@@ -465,6 +470,15 @@ mod tests {
             .zip(c.iter())
             .map(|(o, c)| 0.5 * (*o as f64 * *c as f64).powi(2))
             .sum()
+    }
+
+    #[test]
+    fn a_zero_output_scale_starts_the_output_layer_at_zero() {
+        // Found by tests/fuzz.rs: `--set output_init_scale=0` panicked on an empty range.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let net = Mlp::new(&[5, 3, 4], 0.0, &mut rng);
+        assert!(net.w[1].iter().all(|&v| v == 0.0));
+        assert!(net.w[0].iter().any(|&v| v != 0.0));
     }
 
     #[test]
