@@ -176,5 +176,34 @@ mod tests {
         ));
         assert!(matches!(Algo::IddqnA.config().loss, LossKind::Td));
         assert!(matches!(Algo::IddqnB.config().replay, ReplayKind::Uniform));
+        // The whole table of parts (docs/planners.md): target, replay, n-step, loss, mask.
+        let parts = |a: Algo| {
+            let c = a.config();
+            let replay = match c.replay {
+                ReplayKind::Uniform => "uniform",
+                ReplayKind::Prioritized { .. } => "prioritized",
+                ReplayKind::TwoPool => "two-pool",
+            };
+            let loss = match c.loss {
+                LossKind::Td => "td",
+                LossKind::SecondOrderTd { .. } => "second-order",
+            };
+            (c.target, replay, c.n_step, loss, c.mask)
+        };
+        use ActionMask::{None as All, Tabu};
+        use TargetRule::{Double, Max};
+        let table = [
+            (Algo::Dqn, (Max, "uniform", 1, "td", All)),
+            (Algo::Ddqn, (Double, "uniform", 1, "td", All)),
+            (Algo::TlsDqn, (Max, "uniform", 1, "td", Tabu)),
+            (Algo::MsDdqn, (Double, "uniform", 3, "td", All)),
+            (Algo::EcmsDdqn, (Double, "two-pool", 3, "td", All)),
+            (Algo::IddqnA, (Double, "prioritized", 1, "td", All)),
+            (Algo::IddqnB, (Double, "uniform", 1, "second-order", All)),
+            (Algo::Iddqn, (Double, "prioritized", 1, "second-order", All)),
+        ];
+        for (algo, expected) in table {
+            assert_eq!(parts(algo), expected, "{}", algo.name());
+        }
     }
 }

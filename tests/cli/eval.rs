@@ -525,3 +525,68 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
     // The run in training when Ctrl-C came wrote nothing.
     assert!(!out.join("complex__ddqn__1").exists());
 }
+
+/// The convergence rule of docs/metrics.md written out the slow way, apart from the code it
+/// checks: the first episode e (>= the window) such that the trailing `window`-episode mean
+/// ending at every episode from e on lies within max(floor, 0.1 |L_f|) of L_f, the mean of the
+/// last 10% of episodes.
+fn converged_at(series: &[f64], window: usize, floor: f64) -> Option<usize> {
+    let n = series.len();
+    if n < window {
+        return None;
+    }
+    let tail = (n / 10).max(1);
+    let final_level = series[n - tail..].iter().sum::<f64>() / tail as f64;
+    let band = floor.max(0.1 * final_level.abs());
+    let in_band = |end: usize| {
+        let mean = series[end - window..end].iter().sum::<f64>() / window as f64;
+        (mean - final_level).abs() <= band
+    };
+    (window..=n).find(|&e| (e..=n).all(in_band))
+}
+
+#[test]
+fn convergence_in_results_recomputes_from_each_runs_episodes_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    eval_test_sweep(dir.path(), "150", &[]);
+    let results: Value = serde_json::from_str(&read(dir.path().join("results.json"))).unwrap();
+    let mut converged = 0;
+    for run in results["runs"].as_array().unwrap() {
+        let p = &run["planner"];
+        let name = format!("tiny__{}__{}", p["algo"].as_str().unwrap(), p["seed"]);
+        let csv = read(dir.path().join(&name).join("episodes.csv"));
+        let rows: Vec<Vec<&str>> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect())
+            .collect();
+        let steps: Vec<f64> = rows.iter().map(|r| r[1].parse().unwrap()).collect();
+        let returns: Vec<f64> = rows.iter().map(|r| r[3].parse().unwrap()).collect();
+        assert_eq!(
+            steps.len() as u64,
+            p["episodes"].as_u64().unwrap(),
+            "{name}"
+        );
+        let as_json = |e: Option<usize>| e.map_or(Value::Null, |e| Value::from(e as u64));
+        let step = converged_at(&steps, 20, 2.0);
+        let reward = converged_at(&returns, 20, 0.5);
+        assert_eq!(p["step_convergence_episode"], as_json(step), "{name} steps");
+        assert_eq!(
+            p["reward_convergence_episode"],
+            as_json(reward),
+            "{name} returns"
+        );
+        match reward {
+            Some(e) => {
+                let after = &returns[e - 1..];
+                let mean = after.iter().sum::<f64>() / after.len() as f64;
+                let stored = p["avg_reward_after_convergence"].as_f64().unwrap();
+                // episodes.csv keeps 4 decimals of each return.
+                assert!((stored - mean).abs() < 1e-4, "{name}: {stored} vs {mean}");
+                converged += 1;
+            }
+            None => assert!(p["avg_reward_after_convergence"].is_null(), "{name}"),
+        }
+    }
+    assert!(converged > 0, "the check must see converged runs too");
+}
