@@ -150,12 +150,12 @@ pub enum WorldProblem {
 #[derive(Debug, thiserror::Error)]
 pub enum PolicyError {
     /// Reading or writing failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message; not a separate source, so it prints once).
+        cause: std::io::Error,
     },
     /// The file is not a rover-sim policy (truncated, garbage, missing tensors or metadata).
     #[error("{}: corrupt policy file: {why}", path.display())]
@@ -195,12 +195,12 @@ pub enum RunDirError {
         name: String,
     },
     /// The folder could not be created.
-    #[error("cannot create {}: {source}", path.display())]
+    #[error("cannot create {}: {cause}", path.display())]
     CreateFolder {
         /// The folder.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message; not a separate source, so it prints once).
+        cause: std::io::Error,
     },
     /// A file could not be written (the message names it).
     #[error("{0}")]

@@ -57,9 +57,9 @@ impl RunDir {
         report: &Report,
         grid: (usize, usize),
     ) -> Result<(), RunDirError> {
-        std::fs::create_dir_all(&self.path).map_err(|source| RunDirError::CreateFolder {
+        std::fs::create_dir_all(&self.path).map_err(|cause| RunDirError::CreateFolder {
             path: self.path.clone(),
-            source,
+            cause,
         })?;
         let io = RunDirError::Write;
         let config = serde_json::to_string_pretty(outcome.policy.config())?;

@@ -196,7 +196,7 @@ impl Policy {
     pub fn load(path: &Path) -> Result<(Policy, (usize, usize)), PolicyError> {
         let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
             path: path.to_path_buf(),
-            source: e,
+            cause: e,
         })?;
         let corrupt = |why: String| PolicyError::Corrupt {
             path: path.to_path_buf(),

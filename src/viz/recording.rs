@@ -102,7 +102,9 @@ impl Recording {
                         ..rerun::log::ChunkBatcherConfig::DEFAULT
                     })
                     .save(&tmp)
-                    .with_context(|| format!("cannot write {}", path.display()))?;
+                    .map_err(|e| {
+                        anyhow::anyhow!("cannot write {}: {}", path.display(), innermost(&e))
+                    })?;
                 (stream, Some(pending))
             }
         };
@@ -182,4 +184,13 @@ impl Recording {
         file.done = true;
         Ok(Some(file.path.clone()))
     }
+}
+
+/// The innermost cause of an error: Rerun's sink errors repeat their cause at every level.
+fn innermost(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut cause = error;
+    while let Some(next) = cause.source() {
+        cause = next;
+    }
+    cause.to_string()
 }

@@ -100,6 +100,10 @@ fn assert_failed_cleanly(out: &Output, expect: &[&str]) {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(
+        err.matches("(os error").count() <= 1,
+        "the cause printed once: {err}"
+    );
     for e in expect {
         assert!(err.contains(e), "{e:?} in {err}");
     }
