@@ -14,13 +14,22 @@ cd "$(dirname "$0")/.."
 minutes="${1:-30}"
 cases="${CASES:-2000}"
 targets=6
-cargo test --release --test fuzz --no-run --quiet
+# Built once: the rounds run this binary, so editing the sources meanwhile changes nothing.
+binary=$(cargo test --release --test fuzz --no-run --message-format=json 2>/dev/null |
+    python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "fuzz" and m.get("executable"):
+        print(m["executable"])')
+[[ -x "$binary" ]] || { echo "fuzz: cannot build tests/fuzz.rs" >&2; exit 1; }
 start=$(date +%s)
 deadline=$((start + minutes * 60))
 rounds=0
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
 while (($(date +%s) < deadline)); do
-    if ! FUZZ_CASES="$cases" cargo test --release --quiet --test fuzz >/tmp/fuzz-round.log 2>&1; then
-        cat /tmp/fuzz-round.log
+    if ! FUZZ_CASES="$cases" "$binary" --quiet >"$log" 2>&1; then
+        cat "$log"
         echo "fuzz: FAILED in round $((rounds + 1)) after $(($(date +%s) - start)) s" >&2
         exit 1
     fi
