@@ -209,7 +209,8 @@ fn a_training_run_logs_the_scene_training_plan_and_drive() {
 
 #[test]
 fn each_collision_is_a_warning_in_the_event_log() {
-    let Some(bin) = rerun_cli() else { return };
+    // Everything but the contents of the .rrd is checked without Rerun's CLI too.
+    let rerun = rerun_cli();
     let dir = tempfile::tempdir().unwrap();
     // A lane 1 m wide for a rover 0.98 m across: it touches the wall and the box at once.
     let world = dir.path().join("tight.ron");
@@ -239,15 +240,18 @@ fn each_collision_is_a_warning_in_the_event_log() {
     let report = json(&out);
     let collisions = report["execution"]["collisions"].as_u64().unwrap() as usize;
     assert!(collisions > 0, "{report}");
-    let log = Contents::read(&bin, &rrd);
-    // The start, one warning per contact, and the end.
-    assert_eq!(log.count("/rover/events", "TextLog:text"), collisions + 2);
-    assert_eq!(log.count("/rover/events", "TextLog:level"), collisions + 2);
+    if let Some(bin) = &rerun {
+        let log = Contents::read(bin, &rrd);
+        // The start, one warning per contact, and the end.
+        assert_eq!(log.count("/rover/events", "TextLog:text"), collisions + 2);
+        assert_eq!(log.count("/rover/events", "TextLog:level"), collisions + 2);
+    }
 }
 
 #[test]
 fn with_no_viewer_on_path_the_log_goes_to_runs_and_says_so() {
-    let Some(bin) = rerun_cli() else { return };
+    // Everything but the contents of the .rrd is checked without Rerun's CLI too.
+    let rerun = rerun_cli();
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
         .args(["--world", "tiny.ron", "--episodes", "20"])
@@ -262,13 +266,16 @@ fn with_no_viewer_on_path_the_log_goes_to_runs_and_says_so() {
         stderr(&out)
     );
     assert!(stdout(&out).contains("runs/tiny.rrd"), "{}", stdout(&out));
-    let log = Contents::read(&bin, &dir.path().join("runs/tiny.rrd"));
-    assert!(log.has("/rover/body"));
+    if let Some(bin) = &rerun {
+        let log = Contents::read(bin, &dir.path().join("runs/tiny.rrd"));
+        assert!(log.has("/rover/body"));
+    }
 }
 
 #[test]
 fn ctrl_c_during_training_still_leaves_a_complete_log() {
-    let Some(bin) = rerun_cli() else { return };
+    // Everything but the contents of the .rrd is checked without Rerun's CLI too.
+    let rerun = rerun_cli();
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("interrupted.rrd");
     let child = spawn_rover_sim(&[
@@ -292,12 +299,14 @@ fn ctrl_c_during_training_still_leaves_a_complete_log() {
     );
     let episodes = report["planner"]["episodes"].as_u64().unwrap() as usize;
     assert!((1..1_000_000).contains(&episodes), "{episodes}");
-    let log = Contents::read(&bin, &rrd);
-    assert_eq!(log.count("/train/iddqn/steps", "Scalars:scalars"), episodes);
-    assert_eq!(
-        log.count("/rover/body", "LineStrips2D:strips"),
-        samples(&report)
-    );
+    if let Some(bin) = &rerun {
+        let log = Contents::read(bin, &rrd);
+        assert_eq!(log.count("/train/iddqn/steps", "Scalars:scalars"), episodes);
+        assert_eq!(
+            log.count("/rover/body", "LineStrips2D:strips"),
+            samples(&report)
+        );
+    }
 }
 
 #[test]
@@ -372,7 +381,8 @@ fn bad_run_flags_are_one_line_errors_and_write_nothing() {
 
 #[test]
 fn a_pretrained_run_drives_the_shipped_policy_without_training() {
-    let Some(bin) = rerun_cli() else { return };
+    // Everything but the contents of the .rrd is checked without Rerun's CLI too.
+    let rerun = rerun_cli();
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("tiny.rrd");
     let out = rover_sim(&[
@@ -387,20 +397,22 @@ fn a_pretrained_run_drives_the_shipped_policy_without_training() {
     assert_eq!(report["planner"]["reached_goal"], true, "{report}");
     assert_eq!(report["execution"]["reached"], true, "{report}");
     let algo = report["planner"]["algo"].as_str().unwrap();
-    let log = Contents::read(&bin, &rrd);
-    assert_eq!(
-        log.count("/rover/body", "LineStrips2D:strips"),
-        samples(&report)
-    );
-    // What the policy learned, once; no training curves.
-    assert_eq!(
-        log.count(&format!("/train/{algo}/q_map"), "Image:buffer"),
-        1
-    );
-    assert_eq!(
-        log.count(&format!("/train/{algo}/steps"), "Scalars:scalars"),
-        0
-    );
+    if let Some(bin) = &rerun {
+        let log = Contents::read(bin, &rrd);
+        assert_eq!(
+            log.count("/rover/body", "LineStrips2D:strips"),
+            samples(&report)
+        );
+        // What the policy learned, once; no training curves.
+        assert_eq!(
+            log.count(&format!("/train/{algo}/q_map"), "Image:buffer"),
+            1
+        );
+        assert_eq!(
+            log.count(&format!("/train/{algo}/steps"), "Scalars:scalars"),
+            0
+        );
+    }
 }
 
 #[test]
