@@ -398,14 +398,8 @@ impl Learner {
         let q = self.online.forward(&self.batch.obs, &mut self.act_train);
         self.d_out.fill(0.0);
         let mut loss = 0.0;
+        let column = |m: &DMatrix<f32>, i: usize| [m[(0, i)], m[(1, i)], m[(2, i)], m[(3, i)]];
         for i in 0..b {
-            let a_star = argmax(
-                q_next_online
-                    .unwrap_or(q_next_target)
-                    .column(i)
-                    .iter()
-                    .copied(),
-            );
             let (r, d, w) = (
                 self.batch.reward[i],
                 self.batch.discount[i],
@@ -413,9 +407,14 @@ impl Learner {
             );
             let a = self.batch.action[i] as usize;
             let q_sa = q[(a, i)];
-            let tq1 = q_next_previous.map(|prev| r + d * prev[(a_star, i)]);
-            let (error, slope) =
-                sample_error(cfg.loss, r + d * q_next_target[(a_star, i)], tq1, q_sa);
+            let (tq2, tq1) = bootstrap(
+                cfg.target,
+                q_next_online.map(|m| column(m, i)),
+                column(q_next_target, i),
+                q_next_previous.map(|m| column(m, i)),
+                (r, d),
+            );
+            let (error, slope) = sample_error(cfg.loss, tq2, tq1, q_sa);
             loss += 0.5 * w * error * error;
             self.d_out[(a, i)] = w * error * slope / b as f32;
             self.abs_errors[i] = error.abs();
@@ -461,6 +460,26 @@ impl Learner {
     pub fn near_share(&self) -> Option<f32> {
         self.replay.near_share()
     }
+}
+
+/// The bootstrapped targets of one sample from the next state's Q-values: a* is the argmax
+/// of the online network's values for Double DQN and of the target network's for DQN
+/// (`online_next` is `None` then); TQ2 = r + d Q(s', a*; theta1) from the target network, and
+/// for Module B TQ1 = r + d Q(s', a*; theta2) from the previous target network.
+pub(crate) fn bootstrap(
+    rule: TargetRule,
+    online_next: Option<[f32; 4]>,
+    target_next: [f32; 4],
+    previous_next: Option<[f32; 4]>,
+    (r, d): (f32, f32),
+) -> (f32, Option<f32>) {
+    let chooser = match (rule, online_next) {
+        (TargetRule::Double, Some(online)) => online,
+        _ => target_next,
+    };
+    let a_star = argmax(chooser.iter().copied());
+    let tq1 = previous_next.map(|previous| r + d * previous[a_star]);
+    (r + d * target_next[a_star], tq1)
 }
 
 /// The error the loss squares and its slope dError/dQ(s, a).
@@ -571,18 +590,69 @@ mod tests {
 
     #[test]
     fn ddqn_target_on_a_hand_computed_batch() {
-        // Online net prefers action 1 at s', the target net values it 0.5 (its own max is 2.0).
+        // Online net prefers action 1 at s', the target net values it 0.5 (its own max is 2.0),
+        // the previous target net values action 1 at 0.25 and action 0 at 4.0.
         let online_next = [0.1f32, 3.0, 0.2, 0.0];
         let target_next = [2.0f32, 0.5, 1.0, -1.0];
+        let previous_next = [4.0f32, 0.25, 0.0, 0.0];
         let (r, d, q_sa) = (0.2, 0.9, 0.3);
-        let double = argmax(online_next.iter().copied());
-        let max = argmax(target_next.iter().copied());
-        assert_eq!((double, max), (1, 0));
-        let (e_double, slope) = sample_error(LossKind::Td, r + d * target_next[double], None, q_sa);
-        let (e_max, _) = sample_error(LossKind::Td, r + d * target_next[max], None, q_sa);
+        let (tq2, tq1) = bootstrap(
+            TargetRule::Double,
+            Some(online_next),
+            target_next,
+            Some(previous_next),
+            (r, d),
+        );
+        assert!(
+            (tq2 - (0.2 + 0.9 * 0.5)).abs() < 1e-6,
+            "a* = 1 valued by the target net"
+        );
+        assert!(
+            (tq1.unwrap() - (0.2 + 0.9 * 0.25)).abs() < 1e-6,
+            "TQ1 at the same a*"
+        );
+        let (tq2_max, none) = bootstrap(TargetRule::Max, None, target_next, None, (r, d));
+        assert!(
+            (tq2_max - (0.2 + 0.9 * 2.0)).abs() < 1e-6,
+            "DQN: the target net's max"
+        );
+        assert_eq!(none, None);
+        let (e_double, slope) = sample_error(LossKind::Td, tq2, None, q_sa);
         assert!((e_double - (0.2 + 0.45 - 0.3)).abs() < 1e-6);
-        assert!((e_max - (0.2 + 1.8 - 0.3)).abs() < 1e-6);
         assert_eq!(slope, -1.0);
+    }
+
+    #[test]
+    fn a_target_sync_moves_the_target_into_the_previous_target() {
+        let grid = OccupancyGrid::from_blocked(6, 6, 1.0, vec![false; 36]);
+        let mut env = GridEnv::new(
+            grid,
+            Cell::new(0, 0),
+            Cell::new(5, 5),
+            RewardPreset::Shortest,
+        );
+        let config = LearnerConfig {
+            target_period: 3,
+            learning_starts: 0,
+            batch_size: 8,
+            ..LearnerConfig::default()
+        };
+        let mut learner = Learner::new(config, &env, 4);
+        learner.run_episode(&mut env, 0);
+        let syncs_so_far = learner.gradient_steps / 3;
+        while learner.gradient_steps % 3 != 2 {
+            learner.gradient_step();
+        }
+        let (target_before, online_before) = (learner.target.clone(), learner.online.clone());
+        assert_ne!(
+            target_before, online_before,
+            "training moved the online net"
+        );
+        learner.gradient_step(); // the sync step
+        assert_eq!(learner.gradient_steps / 3, syncs_so_far + 1);
+        assert_eq!(learner.previous_target, target_before, "theta2 <- theta1");
+        assert_eq!(learner.target, learner.online, "theta1 <- theta");
+        assert_ne!(learner.target, target_before);
     }
 
     #[test]
