@@ -492,11 +492,40 @@ mod tests {
 
     #[test]
     fn shortest_preset_rewards() {
-        let t = RewardPreset::Shortest.table();
+        // Stepped, as for the paper table: fresh, revisit, blocked, off-grid, goal.
+        let mut env = small_env(RewardPreset::Shortest);
+        let rewards: Vec<(MoveEvent, f32)> = [
+            Action::Right, // (1, 0): fresh
+            Action::Left,  // (0, 0): the start, visited
+            Action::Down,  // off the grid
+            Action::Right, // (1, 0) again: revisit
+            Action::Up,    // (1, 1) is the obstacle
+        ]
+        .into_iter()
+        .map(|a| {
+            let s = env.step(a);
+            (s.event, s.reward)
+        })
+        .collect();
         assert_eq!(
-            (t.fresh, t.revisit, t.blocked, t.off_grid, t.goal),
-            (-0.05, -0.30, -0.75, -0.75, 1.0)
+            rewards,
+            [
+                (MoveEvent::Fresh, -0.05),
+                (MoveEvent::Revisit, -0.30),
+                (MoveEvent::OffGrid, -0.75),
+                (MoveEvent::Revisit, -0.30),
+                (MoveEvent::Blocked, -0.75),
+            ]
         );
+        // Into the goal from (3, 1): +1, terminal.
+        for a in [Action::Right, Action::Right] {
+            env.step(a);
+        }
+        let s = env.step(Action::Up);
+        assert_eq!(env.agent(), Cell::new(3, 1));
+        let s2 = env.step(Action::Up);
+        assert!(!s.terminated && s2.terminated);
+        assert_eq!((s2.event, s2.reward), (MoveEvent::Goal, 1.0));
     }
 
     #[test]
@@ -545,6 +574,18 @@ mod tests {
             enc.encode(&env, &mut buf);
             assert!(buf.iter().all(|v| v.is_finite()), "{enc:?}");
         }
+        // The sizes written out by hand for this 4 x 3 grid (not from `dim` itself).
+        let dims: Vec<usize> = [
+            Encoding::Coordinates,
+            Encoding::OneHot,
+            Encoding::OneHotNeighbours,
+            Encoding::LocalPatch { k: 3 },
+            Encoding::WholeGrid,
+        ]
+        .iter()
+        .map(|e| e.dim(4, 3))
+        .collect();
+        assert_eq!(dims, [4, 12, 20, 22, 12]);
         let mut one_hot = vec![0.0; 12];
         Encoding::OneHot.encode(&env, &mut one_hot);
         assert_eq!(one_hot.iter().position(|v| *v == 1.0), Some(1));
