@@ -110,6 +110,22 @@ pub enum WorldProblem {
         /// Goal cell (col, row).
         goal: (usize, usize),
     },
+    /// The file is larger than any world needs.
+    #[error("file of {bytes} bytes is larger than the {limit}-byte limit for a world")]
+    TooLarge {
+        /// File size.
+        bytes: u64,
+        /// The limit.
+        limit: u64,
+    },
+    /// More obstacles than the limit.
+    #[error("{count} obstacles, more than the limit of {limit}")]
+    TooManyObstacles {
+        /// How many the file has.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// A world name that cannot name a run folder or a log file.
     #[error("name \"{name}\" must be one plain file name (no /, \\, control characters, . or ..)")]
     BadName {

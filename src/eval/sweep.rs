@@ -26,6 +26,9 @@ use crate::rl::{Algo, LearnerConfig, train_until};
 use crate::rundir::RunDir;
 use crate::world::World;
 
+/// The most seeds a sweep runs per world and planner.
+pub const MAX_SEEDS: u64 = 100_000;
+
 /// The most threads a sweep starts (`--jobs`): far above any machine this runs on, far below
 /// what would exhaust the process's threads.
 pub const MAX_JOBS: usize = 256;
@@ -111,8 +114,8 @@ impl Sweep {
                 "no worlds: give --world W... (files or bundled names, e.g. --world simple.ron complex.ron)"
             );
         }
-        if seeds == 0 {
-            bail!("--seeds 0: need at least one seed");
+        if !(1..=MAX_SEEDS).contains(&seeds) {
+            bail!("--seeds {seeds}: must be between 1 and {MAX_SEEDS}");
         }
         let mut worlds = Vec::new();
         let mut maps = Vec::new();

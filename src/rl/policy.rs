@@ -14,6 +14,8 @@ use crate::error::PolicyError;
 use crate::grid::{Cell, Task};
 
 const META_CONFIG: &str = "rover_sim.config";
+/// The largest policy file read (the default 900-128-4 network takes about 470 kB).
+pub const MAX_POLICY_FILE_BYTES: u64 = 1 << 30;
 const META_GRID: &str = "rover_sim.grid";
 const META_WORLD: &str = "rover_sim.world";
 
@@ -194,6 +196,18 @@ impl Policy {
 
     /// Loads a policy; returns it with the grid size it was trained on.
     pub fn load(path: &Path) -> Result<(Policy, (usize, usize)), PolicyError> {
+        let size = std::fs::metadata(path)
+            .map_err(|e| PolicyError::Io {
+                path: path.to_path_buf(),
+                cause: e,
+            })?
+            .len();
+        if size > MAX_POLICY_FILE_BYTES {
+            return Err(PolicyError::Corrupt {
+                path: path.to_path_buf(),
+                why: format!("{size} bytes, more than the {MAX_POLICY_FILE_BYTES}-byte limit"),
+            });
+        }
         let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
             path: path.to_path_buf(),
             cause: e,

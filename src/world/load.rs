@@ -12,6 +12,11 @@ use super::shape::MAX_POLYGON_POINTS;
 use super::{Obstacle, World, bundled};
 use crate::error::{WorldError, WorldProblem};
 
+/// The largest world file read (a world of the largest grid and many obstacles is far smaller).
+pub const MAX_WORLD_FILE_BYTES: u64 = 16 << 20;
+/// The most obstacles a world may have (rasterising is linear in cells x obstacles).
+pub const MAX_OBSTACLES: usize = 10_000;
+
 impl World {
     /// Reads, parses and validates a world file.
     pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
@@ -20,6 +25,15 @@ impl World {
             path: path.to_path_buf(),
             problem,
         };
+        let size = std::fs::metadata(path)
+            .map_err(|e| fail(WorldProblem::Io(e)))?
+            .len();
+        if size > MAX_WORLD_FILE_BYTES {
+            return Err(fail(WorldProblem::TooLarge {
+                bytes: size,
+                limit: MAX_WORLD_FILE_BYTES,
+            }));
+        }
         let bytes = std::fs::read(path).map_err(|e| fail(WorldProblem::Io(e)))?;
         let text = std::str::from_utf8(&bytes)
             .map_err(|e| fail(WorldProblem::NotText(e.valid_up_to())))?;
@@ -89,6 +103,12 @@ impl World {
         if !plain_name {
             return Err(WorldProblem::BadName {
                 name: self.name.escape_debug().to_string(),
+            });
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(WorldProblem::TooManyObstacles {
+                count: self.obstacles.len(),
+                limit: MAX_OBSTACLES,
             });
         }
         for (index, obstacle) in self.obstacles.iter().enumerate() {

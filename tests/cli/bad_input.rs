@@ -297,3 +297,73 @@ fn corrupt_truncated_and_mismatched_policy_files() {
         stderr(&out)
     );
 }
+
+#[test]
+fn sizes_beyond_the_limits_are_refused_before_anything_is_read_whole() {
+    let many = (0..10_001)
+        .map(|i| format!("Circle(center: ({}.5, 3.5), radius: 0.01)", i % 5))
+        .collect::<Vec<_>>()
+        .join(", ");
+    assert_rejected(
+        GOOD.replace(
+            "Box(center: (3.0, 1.5), half_extents: (0.4, 1.4), angle: 0.0),",
+            &many,
+        )
+        .as_bytes(),
+        "10001 obstacles, more than the limit of 10000",
+    );
+    let mut huge = GOOD.as_bytes().to_vec();
+    huge.extend(std::iter::repeat_n(b' ', 17 << 20));
+    assert_rejected(&huge, "larger than the 16777216-byte limit");
+}
+
+#[test]
+fn a_polygon_of_hundreds_of_points_keeps_its_shape_in_the_grid() {
+    // parry used to drop every vertex of such a polygon and a tiny ball replaced it.
+    let points: Vec<String> = (0..300)
+        .map(|i| {
+            let a = std::f32::consts::TAU * i as f32 / 300.0;
+            format!("({:?}, {:?})", 3.0 + 0.9 * a.cos(), 2.0 + 0.9 * a.sin())
+        })
+        .collect();
+    let world = GOOD.replace(
+        "Box(center: (3.0, 1.5), half_extents: (0.4, 1.4), angle: 0.0),",
+        &format!("Polygon(points: [{}]),", points.join(", ")),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("world.ron");
+    std::fs::write(&path, world).unwrap();
+    let out = rover_sim(&["grid", "--world", path.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // A disc of radius 0.9 at (3, 2) overlaps the four cells around its centre.
+    assert_eq!(report["blocked"], 4, "{report}");
+}
+
+#[test]
+fn a_byte_order_mark_and_a_rover_on_a_rock_are_handled() {
+    let mut with_bom = b"\xef\xbb\xbf".to_vec();
+    with_bom.extend_from_slice(GOOD.as_bytes());
+    let out = grid_on(&with_bom);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    // A pebble in the next row: the start cell stays free, the rover's disc touches it.
+    assert_rejected(
+        GOOD.replace("start: (0.5, 0.5)", "start: (0.5, 0.8)")
+            .replace(
+                "obstacles: [",
+                "obstacles: [Circle(center: (0.5, 1.1), radius: 0.09),",
+            )
+            .as_bytes(),
+        "overlaps obstacle 0",
+    );
+    assert_rejected(
+        GOOD.replace("start: (0.5, 0.5)", "start: (0.1, 0.5)")
+            .as_bytes(),
+        "overlaps an arena wall",
+    );
+    assert_rejected(
+        GOOD.replace("name: \"t\"", "name: \"../escape\"")
+            .as_bytes(),
+        "must be one plain file name",
+    );
+}

@@ -16,6 +16,7 @@ use super::render::write_png_and_svg;
 use crate::env::{MoveEvent, RewardPreset};
 use crate::eval::{Curves, MeanCurve, Results, WorldMap};
 use crate::grid::Cell;
+use crate::report::Verdict;
 
 /// What one figure shows, for the legend in `tables.md`.
 #[derive(Clone, Debug, PartialEq)]
@@ -214,16 +215,10 @@ fn plan_maps(results: &Results, world: &WorldMap, groups: &[(&str, Vec<usize>)])
         let others: Vec<&[Cell]> = paths.iter().copied().filter(|p| *p != modal).collect();
         let moves = modal.len().saturating_sub(1);
         let reaches = modal.last() == Some(&world.goal);
-        let verdict = if reaches && moves == world.shortest_path {
-            "optimal".to_string()
-        } else if reaches {
-            format!("A* {}", world.shortest_path)
-        } else {
-            "goal not reached".to_string()
-        };
+        let verdict = Verdict::of(reaches, reaches && moves == world.shortest_path);
         let title = format!(
-            "{} — {algo}: greedy path after training, {moves} moves ({verdict})",
-            world.name
+            "{} — {algo}: greedy path after training, {moves} moves ({verdict}; A* {})",
+            world.name, world.shortest_path
         );
         let figure = map_figure(title, world, algo, (modal, shared, paths.len()), &others);
         let seeds = |n: usize| format!("{n} seed{}", if n == 1 { "" } else { "s" });
@@ -234,13 +229,7 @@ fn plan_maps(results: &Results, world: &WorldMap, groups: &[(&str, Vec<usize>)])
                     "{algo} on {}: thick path shared by {shared} of {} ({moves} moves, {})",
                     world.name,
                     seeds(paths.len()),
-                    if reaches && moves == world.shortest_path {
-                        "optimal"
-                    } else if reaches {
-                        "reaches the goal"
-                    } else {
-                        "does not reach the goal"
-                    }
+                    verdict
                 ),
                 x: format!(
                     "column 0..{} left to right, one square per cell, ticks every {}",
