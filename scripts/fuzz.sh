@@ -22,11 +22,15 @@ for line in sys.stdin:
     if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "fuzz" and m.get("executable"):
         print(m["executable"])')
 [[ -x "$binary" ]] || { echo "fuzz: cannot build tests/fuzz.rs" >&2; exit 1; }
+# A private copy: a rebuild or `cargo clean` during the run cannot take it away.
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cp "$binary" "$work/fuzz"
+binary="$work/fuzz"
+log="$work/round.log"
 start=$(date +%s)
 deadline=$((start + minutes * 60))
 rounds=0
-log=$(mktemp)
-trap 'rm -f "$log"' EXIT
 while (($(date +%s) < deadline)); do
     if ! FUZZ_CASES="$cases" "$binary" --quiet >"$log" 2>&1; then
         cat "$log"
