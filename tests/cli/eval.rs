@@ -234,36 +234,76 @@ fn the_tables_numbers_are_recomputed_from_results_json() {
     let dir = sweep();
     let json = results(dir);
     let tables = read(dir.join("tables.md"));
-    for algo in ALGOS {
-        let planners: Vec<&Value> = runs(&json)
-            .iter()
-            .map(|r| &r["planner"])
-            .filter(|p| p["algo"] == algo)
-            .collect();
-        let values =
-            |key: &str| -> Vec<f64> { planners.iter().filter_map(|p| p[key].as_f64()).collect() };
-        let row = table_row(&tables, "Step convergence", algo);
-        let step = values("step_convergence_episode");
-        assert_eq!(row[2], format!("{} of {}", step.len(), planners.len()));
-        match spread(&step) {
-            Some((n, mean, std)) if n > 1 => assert_eq!(row[1], format!("{mean:.1} ± {std:.1}")),
-            Some((_, mean, _)) => assert_eq!(row[1], format!("{mean:.1}")),
-            None => assert_eq!(row[1], "—", "no converged run, no mean"),
+    // Every number column of the three tables, from the runs in results.json.
+    let cell = |values: &[f64], decimals: usize| match spread(values) {
+        Some((n, mean, std)) if n > 1 => format!("{mean:.decimals$} ± {std:.decimals$}"),
+        Some((_, mean, _)) => format!("{mean:.decimals$}"),
+        None => "—".to_string(),
+    };
+    let mean = |values: &[f64]| spread(values).map(|(_, m, _)| m);
+    let pct = |x: Option<f64>, base: Option<f64>, fewer: bool| match (x, base) {
+        (Some(x), Some(b)) if b != 0.0 => {
+            let p = if fewer {
+                (b - x) / b
+            } else {
+                (x - b) / b.abs()
+            };
+            format!("{:+.2}%", 100.0 * p)
         }
+        _ => "—".to_string(),
+    };
+    let planners_of = |algo: &str| -> Vec<Value> {
+        runs(&json)
+            .iter()
+            .map(|r| r["planner"].clone())
+            .filter(|p| p["algo"] == algo)
+            .collect()
+    };
+    let values = |planners: &[Value], key: &str| -> Vec<f64> {
+        planners.iter().filter_map(|p| p[key].as_f64()).collect()
+    };
+    let base = planners_of("ddqn");
+    for algo in ALGOS {
+        let planners = planners_of(algo);
+        let of_n = |k: usize| format!("{k} of {}", planners.len());
+
+        let row = table_row(&tables, "Step convergence", algo);
+        let step = values(&planners, "step_convergence_episode");
+        let base_step = values(&base, "step_convergence_episode");
+        assert_eq!(row[1], cell(&step, 1), "{algo} step mean");
+        assert_eq!(row[2], of_n(step.len()));
+        assert_eq!(
+            row[3],
+            pct(mean(&step), mean(&base_step), true),
+            "{algo} vs ddqn"
+        );
+
+        let row = table_row(&tables, "Reward convergence", algo);
+        let reward = values(&planners, "reward_convergence_episode");
+        let base_reward = values(&base, "reward_convergence_episode");
+        let after = values(&planners, "avg_reward_after_convergence");
+        let base_after = values(&base, "avg_reward_after_convergence");
+        assert_eq!(row[1], cell(&reward, 1), "{algo} reward mean");
+        assert_eq!(row[2], of_n(reward.len()));
+        assert_eq!(row[3], pct(mean(&reward), mean(&base_reward), true));
+        assert_eq!(row[6], cell(&after, 2), "{algo} average reward after");
+        assert_eq!(row[7], pct(mean(&after), mean(&base_after), false));
 
         let row = table_row(&tables, "Optimal path", algo);
         let optimal = planners.iter().filter(|p| p["optimal"] == true).count();
-        assert_eq!(row[1], format!("{optimal} of {}", planners.len()));
+        assert_eq!(row[1], of_n(optimal));
         let reached: Vec<f64> = planners
             .iter()
             .filter(|p| p["reached_goal"] == true)
             .map(|p| p["path_length"].as_f64().unwrap())
             .collect();
-        match spread(&reached) {
-            Some((n, mean, std)) if n > 1 => assert_eq!(row[3], format!("{mean:.1} ± {std:.1}")),
-            Some((_, mean, _)) => assert_eq!(row[3], format!("{mean:.1}")),
-            None => assert_eq!(row[3], "—"),
-        }
+        assert_eq!(row[2], of_n(reached.len()));
+        assert_eq!(row[3], cell(&reached, 1));
+        assert_eq!(
+            row[5],
+            cell(&values(&planners, "train_seconds"), 1),
+            "{algo} train s"
+        );
     }
 }
 

@@ -425,3 +425,58 @@ fn mirror_obstacles(text: &str) -> String {
     out.push_str(rest);
     out
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_stdout_is_an_error() {
+    // `rover-sim grid | head -c 0`: the reader goes away before the map is written.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
+        .args(["grid", "--world", "complex.ron"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).is_empty(), "quietly: {}", stderr(&out));
+
+    let Ok(full) = std::fs::File::create("/dev/full") else {
+        eprintln!("skipped: no /dev/full on this machine");
+        return;
+    };
+    for args in [
+        &["grid", "--world", "tiny.ron", "--json"][..],
+        &[
+            "plan",
+            "--world",
+            "tiny.ron",
+            "--policy",
+            "assets/policies/tiny.safetensors",
+            "--json",
+        ],
+        &[
+            "train",
+            "--world",
+            "tiny.ron",
+            "--episodes",
+            "3",
+            "--json",
+            "--out",
+        ],
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut args: Vec<&str> = args.to_vec();
+        let out_dir = dir.path().to_str().unwrap().to_string();
+        if args.last() == Some(&"--out") {
+            args.push(&out_dir);
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(full.try_clone().unwrap())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        assert_failed_cleanly(&out, &["No space left on device"]);
+    }
+}
