@@ -8,6 +8,7 @@ use crate::atomic_write::write_atomically;
 use crate::error::RunDirError;
 use crate::report::Report;
 use crate::rl::{EpisodeRecord, Policy, TrainOutcome};
+use crate::world::is_plain_name;
 
 /// The files of a run folder, in the order they are written.
 pub const RUN_FILES: [&str; 4] = [
@@ -97,12 +98,7 @@ impl RunDir {
 impl RunDir {
     /// Refuses a `what` (world, planner) name that cannot be one plain path component.
     pub fn check_component(what: &'static str, name: &str) -> Result<(), RunDirError> {
-        let bad = name.is_empty()
-            || name == "."
-            || name == ".."
-            || name.contains(['/', '\\'])
-            || name.chars().any(char::is_control);
-        if bad {
+        if !is_plain_name(name) {
             return Err(RunDirError::BadName {
                 what,
                 name: name.escape_debug().to_string(),

@@ -41,9 +41,7 @@ impl LearnerArgs {
         config.validate()?;
         Ok(config)
     }
-}
 
-impl LearnerArgs {
     /// The flags as `results.json` records them.
     pub fn flags(&self) -> LearnerFlags {
         LearnerFlags {

@@ -121,7 +121,6 @@ impl Sweep {
         let mut maps = Vec::new();
         for source in world_args {
             let (world, task) = Task::resolve(source)?;
-            RunDir::check_component("world", &world.name).with_context(|| source.clone())?;
             if maps.iter().any(|m: &WorldMap| m.name == world.name) {
                 bail!(
                     "{source}: another --world is also named `{}` (run folders would collide)",
@@ -244,13 +243,10 @@ impl Sweep {
             bar.inc(config.episodes as u64);
             return Ok(Some((report, true)));
         }
+        // The learner polls `stop` every environment step.
         let trained = train_until(task, config, key.seed, stop.clone(), |_, _| {
             bar.inc(1);
-            if stop.load(Ordering::SeqCst) {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
+            ControlFlow::Continue(())
         });
         if trained.outcome.stopped_early {
             return Ok(None);

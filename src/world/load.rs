@@ -95,12 +95,7 @@ impl World {
                 });
             }
         }
-        let plain_name = !self.name.is_empty()
-            && self.name != "."
-            && self.name != ".."
-            && !self.name.contains(['/', '\\'])
-            && !self.name.chars().any(char::is_control);
-        if !plain_name {
+        if !super::is_plain_name(&self.name) {
             return Err(WorldProblem::BadName {
                 name: self.name.escape_debug().to_string(),
             });

@@ -2,7 +2,7 @@
 pub use bundled::{BUNDLED, bundled};
 pub use load::{MAX_OBSTACLES, MAX_WORLD_FILE_BYTES};
 pub use shape::MAX_POLYGON_POINTS;
-pub use spec::{GridSize, Obstacle, RoverSpec, World};
+pub use spec::{GridSize, Obstacle, RoverSpec, World, is_plain_name};
 
 mod bundled;
 mod load;

@@ -28,6 +28,17 @@ pub struct World {
     pub obstacles: Vec<Obstacle>,
 }
 
+/// Whether `name` can be one plain path component (a run folder, a log file): not empty, not
+/// `.` or `..`, no `/`, `\\` or control character. World names must be; so must planner names
+/// in run folders.
+pub fn is_plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name != "."
+        && name != ".."
+        && !name.contains(['/', '\\'])
+        && !name.chars().any(char::is_control)
+}
+
 /// Planner grid dimensions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -91,13 +91,9 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
     let (planner, planners, was_interrupted) = match &config.planners {
         PlannerSource::Train(configs) => {
             let trained = train_all(rec, config, configs)?;
-            let interrupted_now = trained.iter().any(|t| t.outcome.stopped_early);
-            let planners = trained
-                .iter()
-                .map(|t| PlannerReport::trained(t, config.seed))
-                .collect::<serde_json::Result<Vec<_>>>()?;
+            let interrupted_now = trained.iter().any(|(t, _)| t.outcome.stopped_early);
             if let Some(out) = &config.out {
-                for (one, planner) in trained.iter().zip(&planners) {
+                for (one, planner) in &trained {
                     let mut r = Report::new(&world.name, task);
                     r.planner = Some(planner.clone());
                     RunDir::under(out, &world.name, &planner.algo, config.seed)?.write(
@@ -107,6 +103,7 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
                     )?;
                 }
             }
+            let planners: Vec<PlannerReport> = trained.into_iter().map(|(_, p)| p).collect();
             let first = planners.first().cloned().context("no planner trained")?;
             (first, planners, interrupted_now)
         }
@@ -150,12 +147,12 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
 
 /// Trains every planner in turn with a progress bar, logging each episode and a Q-map every
 /// `q_map_every` episodes. Ctrl-C stops the planner in training and skips the rest; what was
-/// trained is kept.
+/// trained is kept. Each trained planner comes with its report.
 fn train_all(
     rec: &RecordingStream,
     config: &MainJob,
     configs: &[LearnerConfig],
-) -> Result<Vec<Trained>> {
+) -> Result<Vec<(Trained, PlannerReport)>> {
     let (world, task) = (&config.world, &config.task);
     let stop = interrupted();
     let longest = configs.iter().map(|c| c.episodes).max().unwrap_or(1);
@@ -221,8 +218,9 @@ fn train_all(
                 &qmap,
             )?;
         }
-        viz::log_convergence(rec, &PlannerReport::trained(&trained_now, config.seed)?)?;
-        trained.push(trained_now);
+        let planner = PlannerReport::trained(&trained_now, config.seed)?;
+        viz::log_convergence(rec, &planner)?;
+        trained.push((trained_now, planner));
     }
     Ok(trained)
 }

@@ -12,7 +12,7 @@ use crate::cli::progress::{TrainingProgress, interrupted};
 use crate::error::Interrupted;
 use crate::grid::Task;
 use crate::report::{PlannerReport, Report};
-use crate::rl::{EpisodeRecord, train_until};
+use crate::rl::train_until;
 use crate::rundir::RunDir;
 
 /// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
@@ -22,21 +22,11 @@ pub fn train(args: &TrainArgs) -> Result<()> {
     let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
     let mut progress =
         TrainingProgress::new(config.episodes, &format!("{} {}", world.name, config.algo));
-    let stop = interrupted();
-    let trained = train_until(
-        &task,
-        &config,
-        args.seed,
-        stop.clone(),
-        |record: &EpisodeRecord, _| {
-            progress.episode(record);
-            if stop.load(std::sync::atomic::Ordering::SeqCst) {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        },
-    );
+    // The learner polls `stop` every environment step.
+    let trained = train_until(&task, &config, args.seed, interrupted(), |record, _| {
+        progress.episode(record);
+        ControlFlow::Continue(())
+    });
     progress.bar.finish_and_clear();
     let planner = PlannerReport::trained(&trained, args.seed)?;
     let mut report = Report::new(&world.name, &task);
