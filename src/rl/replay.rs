@@ -423,13 +423,13 @@ mod tests {
         assert_eq!(replay.near_share(), Some(0.0));
     }
 
-    #[test]
-    fn infinite_and_nan_errors_are_stored_at_the_cap() {
+    /// A prioritized replay of four transitions, and a batch that names each of them once.
+    fn four_prioritized(alpha: f32, mu: f32) -> (Replay, Batch) {
         let mut replay = Replay::Prioritized {
             store: ReplayStore::new(4, 1),
             tree: SumTree::new(4),
-            alpha: 0.6,
-            mu: 0.01,
+            alpha,
+            mu,
             beta: 1.0,
             max_priority: 1.0,
         };
@@ -438,6 +438,12 @@ mod tests {
         }
         let mut batch = Batch::new(4, 1);
         batch.source = vec![(0, 0), (0, 1), (0, 2), (0, 3)];
+        (replay, batch)
+    }
+
+    #[test]
+    fn infinite_and_nan_errors_are_stored_at_the_cap() {
+        let (mut replay, mut batch) = four_prioritized(0.6, 0.01);
         replay.update(&batch, &[f32::INFINITY, f32::NAN, 1e30, 0.5]);
         let Replay::Prioritized { tree, .. } = &replay else {
             unreachable!()
@@ -452,19 +458,7 @@ mod tests {
 
     #[test]
     fn prioritized_replay_enters_new_transitions_at_max_priority_and_weights_by_priority() {
-        let mut replay = Replay::Prioritized {
-            store: ReplayStore::new(4, 1),
-            tree: SumTree::new(4),
-            alpha: 1.0,
-            mu: 0.0,
-            beta: 1.0,
-            max_priority: 1.0,
-        };
-        for cell in 0..4 {
-            push(&mut replay, cell, false);
-        }
-        let mut batch = Batch::new(4, 1);
-        batch.source = vec![(0, 0), (0, 1), (0, 2), (0, 3)];
+        let (mut replay, mut batch) = four_prioritized(1.0, 0.0);
         replay.update(&batch, &[4.0, 1.0, 1.0, 2.0]);
         push(&mut replay, 9, false); // wraps onto slot 0 at the max priority seen, 4
         let Replay::Prioritized { tree, .. } = &replay else {
