@@ -135,6 +135,10 @@ impl Recording {
         self
     }
 
+    fn stopped(&self) -> bool {
+        self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst))
+    }
+
     /// Flushes everything (a saved file gets its footer), then moves a saved file into place;
     /// returns its path. A viewer that takes in nothing for [`VIEWER_TIMEOUT`] (none listens
     /// at the address, say), or Ctrl-C while waiting for it, ends the wait with an error.
@@ -145,15 +149,15 @@ impl Recording {
                 match self.stream.flush_with_timeout(Duration::from_millis(200)) {
                     Ok(()) => break,
                     Err(SinkFlushError::Timeout)
-                        if started.elapsed() < VIEWER_TIMEOUT
-                            && !self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) =>
+                        if started.elapsed() < VIEWER_TIMEOUT && !self.stopped() =>
                     {
                         continue;
                     }
                     Err(e) => {
+                        let stopped = self.stopped();
                         // Dropping the stream would wait for the viewer again, without end.
                         std::mem::forget(self.stream);
-                        if self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
+                        if stopped {
                             return Err(Interrupted(format!(
                                 "interrupted while the Rerun log was delivered to {viewer}"
                             ))
