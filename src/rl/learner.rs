@@ -14,6 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use rapier2d::na::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use super::frozen::FrozenNet;
 use super::config::{ActionMask, LearnerConfig, LossKind, ReplayKind, TargetRule};
 use super::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
 use super::policy::{Policy, argmax, greedy_action};
@@ -71,15 +72,13 @@ struct PendingStep {
 pub struct Learner {
     config: LearnerConfig,
     online: Mlp,
-    target: Mlp,
-    previous_target: Mlp,
+    target: FrozenNet,
+    previous_target: FrozenNet,
     adam: Adam,
     replay: Replay,
     batch: Batch,
     act_train: Activations,
     act_next_online: Activations,
-    act_next_target: Activations,
-    act_next_previous: Activations,
     act_single: Activations,
     d_out: DMatrix<f32>,
     grads: Gradients,
@@ -132,13 +131,11 @@ impl Learner {
         let b = config.batch_size;
         Learner {
             adam: Adam::new(&online, config.learning_rate),
-            target: online.clone(),
-            previous_target: online.clone(),
+            target: FrozenNet::new(&online, b),
+            previous_target: FrozenNet::new(&online, b),
             batch: Batch::new(b, nnz),
             act_train: Activations::new(&sizes, b),
             act_next_online: Activations::new(&sizes, b),
-            act_next_target: Activations::new(&sizes, b),
-            act_next_previous: Activations::new(&sizes, b),
             act_single: Activations::new(&sizes, 1),
             d_out: DMatrix::zeros(4, b),
             grads: Gradients::zeros_like(&online),
@@ -378,9 +375,7 @@ impl Learner {
 
         // Targets. The easy thing to get wrong: the bootstrap action a* comes from the
         // online network for Double DQN but its value from the target network.
-        let q_next_target = self
-            .target
-            .forward(&self.batch.next, &mut self.act_next_target);
+        let q_next_target = self.target.outputs(&self.batch.next);
         let q_next_online = match cfg.target {
             TargetRule::Double => Some(
                 self.online
@@ -389,10 +384,7 @@ impl Learner {
             TargetRule::Max => None,
         };
         let q_next_previous = match cfg.loss {
-            LossKind::SecondOrderTd { .. } => Some(
-                self.previous_target
-                    .forward(&self.batch.next, &mut self.act_next_previous),
-            ),
+            LossKind::SecondOrderTd { .. } => Some(self.previous_target.outputs(&self.batch.next)),
             LossKind::Td => None,
         };
         let q = self.online.forward(&self.batch.obs, &mut self.act_train);
@@ -434,8 +426,9 @@ impl Learner {
 
         self.gradient_steps += 1;
         if self.gradient_steps.is_multiple_of(cfg.target_period as u64) {
-            self.previous_target.copy_from(&self.target);
-            self.target.copy_from(&self.online);
+            // theta2 <- theta1 (with the outputs remembered for it), theta1 <- theta.
+            std::mem::swap(&mut self.previous_target, &mut self.target);
+            self.target.load(&self.online);
         }
         loss / b as f32
     }
@@ -643,16 +636,16 @@ mod tests {
         while learner.gradient_steps % 3 != 2 {
             learner.gradient_step();
         }
-        let (target_before, online_before) = (learner.target.clone(), learner.online.clone());
+        let (target_before, online_before) = (learner.target.net().clone(), learner.online.clone());
         assert_ne!(
             target_before, online_before,
             "training moved the online net"
         );
         learner.gradient_step(); // the sync step
         assert_eq!(learner.gradient_steps / 3, syncs_so_far + 1);
-        assert_eq!(learner.previous_target, target_before, "theta2 <- theta1");
-        assert_eq!(learner.target, learner.online, "theta1 <- theta");
-        assert_ne!(learner.target, target_before);
+        assert_eq!(learner.previous_target.net(), &target_before, "theta2 <- theta1");
+        assert_eq!(learner.target.net(), &learner.online, "theta1 <- theta");
+        assert_ne!(learner.target.net(), &target_before);
     }
 
     #[test]

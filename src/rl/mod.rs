@@ -12,6 +12,7 @@ pub use qmap::QMap;
 pub use train::{Convergence, Trained, train, train_until};
 
 mod config;
+mod frozen;
 mod learner;
 mod metrics;
 pub mod net;

@@ -144,6 +144,24 @@ impl Mlp {
 
     /// Forward pass of a batch; returns the outputs (`outputs x batch`).
     pub fn forward<'a>(&self, x: &SparseBatch, act: &'a mut Activations) -> &'a DMatrix<f32> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU was just found to have AVX2.
+            unsafe { self.forward_avx2(x, act) };
+            return &act.z[self.layers() - 1];
+        }
+        self.forward_portable(x, act);
+        &act.z[self.layers() - 1]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn forward_avx2(&self, x: &SparseBatch, act: &mut Activations) {
+        self.forward_portable(x, act)
+    }
+
+    #[inline(always)]
+    fn forward_portable(&self, x: &SparseBatch, act: &mut Activations) {
         let batch = x.rows();
         debug_assert_eq!(act.z[0].ncols(), batch);
         let h0 = self.sizes[1];
@@ -171,17 +189,14 @@ impl Mlp {
             {
                 *a = z.max(0.0);
             }
-            let z = &mut after[0];
-            gemm(&self.w[l], false, a_prev, false, 0.0, z);
-            let rows = z.nrows();
-            let bias = self.b[l].as_slice();
-            for col in z.as_mut_slice().chunks_exact_mut(rows) {
-                for (c, b) in col.iter_mut().zip(bias) {
-                    *c += b;
-                }
-            }
+            dense_forward(
+                &self.w[l],
+                &mut act.wt[l],
+                &self.b[l],
+                a_prev,
+                &mut after[0],
+            );
         }
-        &act.z[self.layers() - 1]
     }
 
     /// Backward pass after `forward` on the same batch: `d_out` is dLoss/dOutput
@@ -193,23 +208,49 @@ impl Mlp {
         d_out: &DMatrix<f32>,
         grads: &mut Gradients,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU was just found to have AVX2.
+            return unsafe { self.backward_avx2(x, act, d_out, grads) };
+        }
+        self.backward_portable(x, act, d_out, grads)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn backward_avx2(
+        &self,
+        x: &SparseBatch,
+        act: &mut Activations,
+        d_out: &DMatrix<f32>,
+        grads: &mut Gradients,
+    ) {
+        self.backward_portable(x, act, d_out, grads)
+    }
+
+    #[inline(always)]
+    fn backward_portable(
+        &self,
+        x: &SparseBatch,
+        act: &mut Activations,
+        d_out: &DMatrix<f32>,
+        grads: &mut Gradients,
+    ) {
         let layers = self.layers();
         act.dz[layers - 1].copy_from(d_out);
         for l in (1..layers).rev() {
-            gemm(&act.dz[l], false, &act.a[l - 1], true, 0.0, &mut grads.w[l]);
-            row_sums(&act.dz[l], &mut grads.b[l]);
             let (before, after) = act.dz.split_at_mut(l);
-            let dz_prev = &mut before[l - 1];
-            gemm(&self.w[l], true, &after[0], false, 0.0, dz_prev);
-            for (d, z) in dz_prev
-                .as_mut_slice()
-                .iter_mut()
-                .zip(act.z[l - 1].as_slice())
-            {
-                if *z <= 0.0 {
-                    *d = 0.0;
-                }
-            }
+            dense_backward(
+                &self.w[l],
+                &act.wt[l],
+                &mut act.g_wt[l],
+                &act.a[l - 1],
+                &act.z[l - 1],
+                &after[0],
+                &mut grads.w[l],
+                &mut before[l - 1],
+            );
+            row_sums(&act.dz[l], &mut grads.b[l]);
         }
         // First layer: only the columns of inputs that were non-zero get gradient. The columns
         // of the previous batch are cleared first, so the matrix is always the exact gradient
@@ -237,6 +278,138 @@ impl Mlp {
             }
         }
         row_sums(&act.dz[0], &mut grads.b[0]);
+    }
+}
+
+/// Layers with at most this many outputs (the 4 Q-values) use the kernels below; wider ones
+/// go through `matrixmultiply::sgemm`. On the batch-64 gradient step of the default network
+/// (`cargo bench --bench learner`, one run): 63.9 us with sgemm for the output layer, 104 us
+/// with column-by-column kernels (a mispredicted branch per ReLU zero, and 4-long columns
+/// that do not fill a vector register), and the figure in `docs/benchmarks/` with these.
+const SMALL_LAYER_OUTPUTS: usize = 8;
+
+/// `z = w a + b` for one dense layer over a batch (`a` is `in x batch`, `z` is `out x batch`).
+/// A small layer is computed as dot products of `a`'s columns with the rows of `w`, copied
+/// once into the contiguous columns of `wt` (`in x out`): sgemm packs both operands on every
+/// call, which costs more than the 32k multiply-adds of a 128 x 4 layer at batch 64.
+#[inline(always)]
+fn dense_forward(
+    w: &DMatrix<f32>,
+    wt: &mut DMatrix<f32>,
+    b: &DVector<f32>,
+    a: &DMatrix<f32>,
+    z: &mut DMatrix<f32>,
+) {
+    let out = w.nrows();
+    if out > SMALL_LAYER_OUTPUTS {
+        gemm(w, false, a, false, 0.0, z);
+        for col in z.as_mut_slice().chunks_exact_mut(out) {
+            for (c, b) in col.iter_mut().zip(b.as_slice()) {
+                *c += b;
+            }
+        }
+        return;
+    }
+    w.transpose_to(wt);
+    match out {
+        1 => small_forward::<1>(wt, b, a, z),
+        2 => small_forward::<2>(wt, b, a, z),
+        3 => small_forward::<3>(wt, b, a, z),
+        4 => small_forward::<4>(wt, b, a, z),
+        5 => small_forward::<5>(wt, b, a, z),
+        6 => small_forward::<6>(wt, b, a, z),
+        7 => small_forward::<7>(wt, b, a, z),
+        _ => small_forward::<8>(wt, b, a, z),
+    }
+}
+
+/// [`dense_forward`] of a layer with exactly `OUT` outputs, from the transposed weights `wt`.
+/// All outputs' dot products run at once, each in its own eight lanes: one dot alone is a chain
+/// of dependent additions, and with `OUT` known the compiler keeps the `OUT` independent
+/// chains in registers. Each output adds in the same order as [`dot`], so every `z` is
+/// `b + dot(row, a)` bit for bit.
+#[inline(always)]
+fn small_forward<const OUT: usize>(
+    wt: &DMatrix<f32>,
+    b: &DVector<f32>,
+    a: &DMatrix<f32>,
+    z: &mut DMatrix<f32>,
+) {
+    const { assert!(OUT <= SMALL_LAYER_OUTPUTS) };
+    let inputs = wt.nrows();
+    let rows = wt.as_slice();
+    let whole = inputs - inputs % LANES;
+    for (z_s, a_s) in z
+        .as_mut_slice()
+        .chunks_exact_mut(OUT)
+        .zip(a.as_slice().chunks_exact(inputs))
+    {
+        let mut lanes = [[0.0f32; LANES]; OUT];
+        let mut row_chunks: [_; OUT] =
+            std::array::from_fn(|o| rows[o * inputs..o * inputs + whole].chunks_exact(LANES));
+        for a8 in a_s[..whole].chunks_exact(LANES) {
+            let a8: &[f32; LANES] = a8.try_into().expect("a chunk of LANES");
+            for (acc, chunks) in lanes.iter_mut().zip(row_chunks.iter_mut()) {
+                let w8: &[f32; LANES] = chunks
+                    .next()
+                    .and_then(|c| c.try_into().ok())
+                    .expect("rows as long as the input");
+                for k in 0..LANES {
+                    acc[k] += w8[k] * a8[k];
+                }
+            }
+        }
+        for (o, (z, b)) in z_s.iter_mut().zip(b.iter()).enumerate() {
+            let row = &rows[o * inputs..(o + 1) * inputs];
+            let tail: f32 = row[whole..].iter().zip(&a_s[whole..]).map(|(w, a)| w * a).sum();
+            *z = b + (lanes[o].iter().sum::<f32>() + tail);
+        }
+    }
+}
+
+/// The backward pass of one dense layer after [`dense_forward`] (whose `wt` it reuses): from
+/// `dz` (`out x batch`) the weight gradient `g_w = dz a^T` (overwritten) and
+/// `dz_prev = (w^T dz) * relu'(z_prev)`. In a small layer each non-zero of `dz` adds two
+/// contiguous columns; the output layer's `dz` has one non-zero per sample (the action taken).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn dense_backward(
+    w: &DMatrix<f32>,
+    wt: &DMatrix<f32>,
+    g_wt: &mut DMatrix<f32>,
+    a_prev: &DMatrix<f32>,
+    z_prev: &DMatrix<f32>,
+    dz: &DMatrix<f32>,
+    g_w: &mut DMatrix<f32>,
+    dz_prev: &mut DMatrix<f32>,
+) {
+    let (out, inputs) = w.shape();
+    if out > SMALL_LAYER_OUTPUTS {
+        gemm(dz, false, a_prev, true, 0.0, g_w);
+        gemm(w, true, dz, false, 0.0, dz_prev);
+    } else {
+        g_wt.fill(0.0);
+        let (grad, rows) = (g_wt.as_mut_slice(), wt.as_slice());
+        for ((dz_s, a_s), dp_s) in dz
+            .as_slice()
+            .chunks_exact(out)
+            .zip(a_prev.as_slice().chunks_exact(inputs))
+            .zip(dz_prev.as_mut_slice().chunks_exact_mut(inputs))
+        {
+            dp_s.fill(0.0);
+            for (o, &d) in dz_s.iter().enumerate() {
+                if d != 0.0 {
+                    axpy(d, a_s, &mut grad[o * inputs..(o + 1) * inputs]);
+                    axpy(d, &rows[o * inputs..(o + 1) * inputs], dp_s);
+                }
+            }
+        }
+        g_wt.transpose_to(g_w);
+    }
+    for (d, z) in dz_prev.as_mut_slice().iter_mut().zip(z_prev.as_slice()) {
+        if *z <= 0.0 {
+            *d = 0.0;
+        }
     }
 }
 
@@ -277,6 +450,33 @@ fn gemm(a: &DMatrix<f32>, a_t: bool, b: &DMatrix<f32>, b_t: bool, beta: f32, c: 
     }
 }
 
+/// `y += k x`.
+#[inline(always)]
+fn axpy(k: f32, x: &[f32], y: &mut [f32]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += k * x;
+    }
+}
+
+/// Lanes of the dot products: one AVX register of f32.
+const LANES: usize = 8;
+
+/// `x . y`, summed in eight lanes so that the compiler can keep them in one vector register.
+#[inline(always)]
+fn dot(x: &[f32], y: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; LANES];
+    let (xc, yc) = (x.chunks_exact(LANES), y.chunks_exact(LANES));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (xs, ys) in xc.zip(yc) {
+        for k in 0..LANES {
+            lanes[k] += xs[k] * ys[k];
+        }
+    }
+    let tail: f32 = xr.iter().zip(yr).map(|(a, b)| a * b).sum();
+    lanes.iter().sum::<f32>() + tail
+}
+
+#[inline(always)]
 fn row_sums(m: &DMatrix<f32>, out: &mut DVector<f32>) {
     let rows = m.nrows();
     out.fill(0.0);
@@ -294,6 +494,9 @@ pub struct Activations {
     z: Vec<DMatrix<f32>>,
     a: Vec<DMatrix<f32>>,
     dz: Vec<DMatrix<f32>>,
+    /// Per layer, the transposed weights and weight gradient of a small layer (`in x out`).
+    wt: Vec<DMatrix<f32>>,
+    g_wt: Vec<DMatrix<f32>>,
 }
 
 impl Activations {
@@ -310,7 +513,18 @@ impl Activations {
             dz: (0..layers)
                 .map(|l| DMatrix::zeros(sizes[l + 1], batch))
                 .collect(),
+            wt: (0..layers).map(|l| small_transposed(sizes, l)).collect(),
+            g_wt: (0..layers).map(|l| small_transposed(sizes, l)).collect(),
         }
+    }
+}
+
+/// Room for layer `l`'s transposed weights when the small-layer kernels use it (else empty).
+fn small_transposed(sizes: &[usize], l: usize) -> DMatrix<f32> {
+    if l > 0 && sizes[l + 1] <= SMALL_LAYER_OUTPUTS {
+        DMatrix::zeros(sizes[l], sizes[l + 1])
+    } else {
+        DMatrix::zeros(0, 0)
     }
 }
 
@@ -345,22 +559,18 @@ impl Gradients {
         }
     }
 
-    /// Global L2 norm over all parameters.
+    /// Global L2 norm over all parameters (sums of squares in eight lanes, as [`dot`]).
     pub fn norm(&self) -> f32 {
         let h0 = self.w[0].nrows();
         let g0 = self.w[0].as_slice();
+        let squares = |x: &[f32]| dot(x, x);
         let first: f32 = self
             .touched
             .iter()
-            .map(|&j| {
-                g0[j as usize * h0..(j as usize + 1) * h0]
-                    .iter()
-                    .map(|v| v * v)
-                    .sum::<f32>()
-            })
+            .map(|&j| squares(&g0[j as usize * h0..(j as usize + 1) * h0]))
             .sum();
-        let w: f32 = self.w[1..].iter().map(|m| m.norm_squared()).sum();
-        let b: f32 = self.b.iter().map(|v| v.norm_squared()).sum();
+        let w: f32 = self.w[1..].iter().map(|m| squares(m.as_slice())).sum();
+        let b: f32 = self.b.iter().map(|v| squares(v.as_slice())).sum();
         (first + w + b).sqrt()
     }
 
@@ -376,6 +586,21 @@ impl Gradients {
         self.w[1..].iter_mut().for_each(|m| *m *= k);
         self.b.iter_mut().for_each(|v| *v *= k);
     }
+}
+
+/// Gradients below this magnitude count as zero in Adam, so that `g * g` stays a normal float.
+const TINY_GRADIENT: f32 = 1e-15;
+/// Adam moments below this are set to zero. A moment that only decays (a dead ReLU unit's
+/// weights, a column whose gradient stays zero) otherwise sinks into subnormal floats within
+/// about 800 updates at beta1 = 0.9, and each arithmetic operation on a subnormal takes a
+/// microcode assist of on the order of a hundred cycles on x86: with them, Adam was 63% of
+/// the batch-64 gradient step (232 us, `cargo bench --bench learner`). Flushing in code
+/// rather than with the CPU's flush-to-zero mode, which Rust does not allow changing.
+const TINY_MOMENT: f32 = 1e-30;
+
+#[inline(always)]
+fn flush_tiny(x: f32, below: f32) -> f32 {
+    if x.abs() < below { 0.0 } else { x }
 }
 
 /// Adam (Kingma & Ba) with bias correction.
@@ -410,15 +635,32 @@ impl Adam {
 
     /// One update of `net` with `grads`.
     pub fn step(&mut self, net: &mut Mlp, grads: &Gradients) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU was just found to have AVX2.
+            return unsafe { self.step_avx2(net, grads) };
+        }
+        self.step_portable(net, grads)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self, net: &mut Mlp, grads: &Gradients) {
+        self.step_portable(net, grads)
+    }
+
+    #[inline(always)]
+    fn step_portable(&mut self, net: &mut Mlp, grads: &Gradients) {
         self.t += 1;
         let (b1, b2) = (self.beta1, self.beta2);
         let step = self.lr * (1.0 - b2.powi(self.t)).sqrt() / (1.0 - b1.powi(self.t));
         let eps = self.eps;
         let update = |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
-            for i in 0..p.len() {
-                m[i] = b1 * m[i] + (1.0 - b1) * g[i];
-                v[i] = b2 * v[i] + (1.0 - b2) * g[i] * g[i];
-                p[i] -= step * m[i] / (v[i].sqrt() + eps);
+            for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+                let g = flush_tiny(g, TINY_GRADIENT);
+                *m = flush_tiny(b1 * *m + (1.0 - b1) * g, TINY_MOMENT);
+                *v = flush_tiny(b2 * *v + (1.0 - b2) * g * g, TINY_MOMENT);
+                *p -= step * *m / (v.sqrt() + eps);
             }
         };
         // First layer lazily (as LazyAdam / SparseAdam): only the columns that received

@@ -113,6 +113,9 @@ pub struct Batch {
     pub weight: Vec<f32>,
     /// (pool, slot) of each row: pool 0 is the main store, 1 the near-obstacle pool.
     pub source: Vec<(u8, usize)>,
+    /// Prioritized sampling's masses and the leaves they land on.
+    masses: Vec<f64>,
+    leaves: Vec<usize>,
 }
 
 impl Batch {
@@ -126,6 +129,8 @@ impl Batch {
             discount: vec![0.0; size],
             weight: vec![1.0; size],
             source: vec![(0, 0); size],
+            masses: vec![0.0; size],
+            leaves: vec![0; size],
         }
     }
 
@@ -231,10 +236,14 @@ impl Replay {
                 let total = tree.total();
                 let n = store.len() as f64;
                 let mut max_w = 0.0f64;
-                for b in 0..size {
+                for (b, mass) in batch.masses.iter_mut().enumerate() {
                     let lo = total * b as f64 / size as f64;
                     let hi = total * (b + 1) as f64 / size as f64;
-                    let slot = tree.find(rng.random_range(lo..hi)).min(store.len() - 1);
+                    *mass = rng.random_range(lo..hi);
+                }
+                tree.find_each(&batch.masses, &mut batch.leaves);
+                for b in 0..size {
+                    let slot = batch.leaves[b].min(store.len() - 1);
                     store.copy_into(slot, batch, b);
                     let p = tree.get(slot) / total;
                     let w = (n * p).powf(-(*beta as f64));

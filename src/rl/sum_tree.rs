@@ -56,21 +56,51 @@ impl SumTree {
     /// The leaf whose prefix-sum interval contains `mass` in `[0, total)`.
     pub fn find(&self, mut mass: f64) -> usize {
         let mut node = 0;
+        // Without branches: which child to take is a coin flip the CPU cannot predict, and
+        // with a branch the 16 levels of a 50k-leaf tree cost one mispredict each.
         while node < self.leaf0 {
             let left = 2 * node + 1;
-            if mass < self.nodes[left] || self.nodes[left + 1] <= 0.0 {
-                node = left;
-            } else {
-                mass -= self.nodes[left];
-                node = left + 1;
-            }
+            let (left_mass, right_mass) = (self.nodes[left], self.nodes[left + 1]);
+            let right = mass >= left_mass && right_mass > 0.0;
+            mass -= if right { left_mass } else { 0.0 };
+            node = left + right as usize;
         }
-        // Float slack can step past the last used leaf; clamp to a leaf with mass.
+        self.leaf_with_mass(node)
+    }
+
+    /// The leaf at tree node `node`, or, since float slack can step past the last used leaf,
+    /// the nearest leaf before it with mass.
+    fn leaf_with_mass(&self, node: usize) -> usize {
         let mut leaf = (node - self.leaf0).min(self.capacity - 1);
         while leaf > 0 && self.get(leaf) <= 0.0 {
             leaf -= 1;
         }
         leaf
+    }
+
+    /// [`SumTree::find`] for each of `masses`, into `leaves`. The descents run side by side,
+    /// eight at a time, so that the CPU overlaps their memory loads: one descent alone is a
+    /// chain of dependent loads from a tree of about a megabyte at the default buffer.
+    pub fn find_each(&self, masses: &[f64], leaves: &mut [usize]) {
+        assert_eq!(masses.len(), leaves.len());
+        const WIDTH: usize = 8;
+        for (masses, leaves) in masses.chunks(WIDTH).zip(leaves.chunks_mut(WIDTH)) {
+            let mut mass = [0.0f64; WIDTH];
+            mass[..masses.len()].copy_from_slice(masses);
+            let mut node = [0usize; WIDTH];
+            while node[0] < self.leaf0 {
+                for (node, mass) in node.iter_mut().zip(mass.iter_mut()) {
+                    let left = 2 * *node + 1;
+                    let (left_mass, right_mass) = (self.nodes[left], self.nodes[left + 1]);
+                    let right = *mass >= left_mass && right_mass > 0.0;
+                    *mass -= if right { left_mass } else { 0.0 };
+                    *node = left + right as usize;
+                }
+            }
+            for (leaf, &node) in leaves.iter_mut().zip(&node) {
+                *leaf = self.leaf_with_mass(node);
+            }
+        }
     }
 
     /// Sum of the leaves computed directly (for tests of the invariant).
@@ -107,6 +137,19 @@ mod tests {
             let leaf = tree.find(u * tree.total());
             prop_assert!(leaf < capacity);
             prop_assert!(tree.get(leaf) > 0.0);
+        }
+
+        #[test]
+        fn side_by_side_descents_find_what_one_descent_finds(capacity in 1usize..300, ps in prop::collection::vec(0.0f64..5.0, 300), us in prop::collection::vec(0.0f64..1.0, 0..40)) {
+            let mut tree = SumTree::new(capacity);
+            for (i, p) in ps.iter().take(capacity).enumerate() {
+                tree.set(i, *p);
+            }
+            let masses: Vec<f64> = us.iter().map(|u| u * tree.total()).collect();
+            let mut leaves = vec![usize::MAX; masses.len()];
+            tree.find_each(&masses, &mut leaves);
+            let one_by_one: Vec<usize> = masses.iter().map(|m| tree.find(*m)).collect();
+            prop_assert_eq!(leaves, one_by_one);
         }
     }
 
