@@ -388,7 +388,7 @@ impl Learner {
             LossKind::Td => None,
         };
         let q = self.online.forward(&self.batch.obs, &mut self.act_train);
-        self.d_out.fill(0.0);
+        self.d_out.as_mut_slice().fill(0.0);
         let mut loss = 0.0;
         let column = |m: &DMatrix<f32>, i: usize| [m[(0, i)], m[(1, i)], m[(2, i)], m[(3, i)]];
         for i in 0..b {

@@ -135,10 +135,10 @@ impl Mlp {
     /// Copies all parameters from a network of the same shape (target-network sync).
     pub fn copy_from(&mut self, other: &Mlp) {
         for (dst, src) in self.w.iter_mut().zip(&other.w) {
-            dst.copy_from(src);
+            dst.as_mut_slice().copy_from_slice(src.as_slice());
         }
         for (dst, src) in self.b.iter_mut().zip(&other.b) {
-            dst.copy_from(src);
+            dst.as_mut_slice().copy_from_slice(src.as_slice());
         }
     }
 
@@ -170,9 +170,18 @@ impl Mlp {
         let z0 = act.z[0].as_mut_slice();
         for s in 0..batch {
             let col = &mut z0[s * h0..(s + 1) * h0];
-            col.copy_from_slice(b0);
             let base = s * x.nnz;
-            for k in 0..x.len[s] as usize {
+            let len = x.len[s] as usize;
+            // The bias and the first non-zero in one pass (the whole of a one-hot input).
+            if len == 0 {
+                col.copy_from_slice(b0);
+            } else {
+                let (j, v) = (x.idx[base] as usize, x.val[base]);
+                for ((c, b), w) in col.iter_mut().zip(b0).zip(&w0[j * h0..(j + 1) * h0]) {
+                    *c = b + v * w;
+                }
+            }
+            for k in 1..len {
                 let (j, v) = (x.idx[base + k] as usize, x.val[base + k]);
                 for (c, w) in col.iter_mut().zip(&w0[j * h0..(j + 1) * h0]) {
                     *c += v * w;
@@ -237,7 +246,7 @@ impl Mlp {
         grads: &mut Gradients,
     ) {
         let layers = self.layers();
-        act.dz[layers - 1].copy_from(d_out);
+        act.dz[layers - 1].as_mut_slice().copy_from_slice(d_out.as_slice());
         for l in (1..layers).rev() {
             let (before, after) = act.dz.split_at_mut(l);
             dense_backward(
@@ -310,7 +319,7 @@ fn dense_forward(
         }
         return;
     }
-    w.transpose_to(wt);
+    transpose_into(w, wt);
     match out {
         1 => small_forward::<1>(wt, b, a, z),
         2 => small_forward::<2>(wt, b, a, z),
@@ -388,7 +397,7 @@ fn dense_backward(
         gemm(dz, false, a_prev, true, 0.0, g_w);
         gemm(w, true, dz, false, 0.0, dz_prev);
     } else {
-        g_wt.fill(0.0);
+        g_wt.as_mut_slice().fill(0.0);
         let (grad, rows) = (g_wt.as_mut_slice(), wt.as_slice());
         for ((dz_s, a_s), dp_s) in dz
             .as_slice()
@@ -404,7 +413,7 @@ fn dense_backward(
                 }
             }
         }
-        g_wt.transpose_to(g_w);
+        transpose_into(g_wt, g_w);
     }
     for (d, z) in dz_prev.as_mut_slice().iter_mut().zip(z_prev.as_slice()) {
         if *z <= 0.0 {
@@ -450,6 +459,20 @@ fn gemm(a: &DMatrix<f32>, a_t: bool, b: &DMatrix<f32>, b_t: bool, beta: f32, c: 
     }
 }
 
+/// `dst = src^T` over the column-major slices (nalgebra's `transpose_to` walks element by
+/// element through its generic indexing).
+#[inline(always)]
+fn transpose_into(src: &DMatrix<f32>, dst: &mut DMatrix<f32>) {
+    let (rows, cols) = src.shape();
+    debug_assert_eq!(dst.shape(), (cols, rows));
+    let d = dst.as_mut_slice();
+    for (c, column) in src.as_slice().chunks_exact(rows).enumerate() {
+        for (r, &v) in column.iter().enumerate() {
+            d[c + r * cols] = v;
+        }
+    }
+}
+
 /// `y += k x`.
 #[inline(always)]
 fn axpy(k: f32, x: &[f32], y: &mut [f32]) {
@@ -479,7 +502,7 @@ fn dot(x: &[f32], y: &[f32]) -> f32 {
 #[inline(always)]
 fn row_sums(m: &DMatrix<f32>, out: &mut DVector<f32>) {
     let rows = m.nrows();
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     let o = out.as_mut_slice();
     for col in m.as_slice().chunks_exact(rows) {
         for (s, v) in o.iter_mut().zip(col) {
