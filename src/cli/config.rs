@@ -113,7 +113,7 @@ impl MainJob {
                     {
                         bail!("--algo lists {} twice", algo.name());
                     }
-                    configs.push(args.learner.config(*algo)?);
+                    configs.push(args.learner.config(*algo)?.for_task(&task));
                 }
                 PlannerSource::Train(configs)
             }

@@ -174,7 +174,10 @@ impl Sweep {
             options.jobs,
             options.out.display()
         );
-        let episodes: usize = keys.iter().map(|k| self.configs[k.algo].episodes).sum();
+        let episodes: usize = keys
+            .iter()
+            .map(|k| self.configs[k.algo].for_task(&self.worlds[k.world].1).episodes)
+            .sum();
         let bar = &options.progress;
         bar.set_length(episodes as u64);
         bar.set_message(format!("0/{} runs", keys.len()));
@@ -235,7 +238,7 @@ impl Sweep {
         stop: &Arc<AtomicBool>,
     ) -> Result<Option<(Report, bool)>> {
         let (world, task) = &self.worlds[key.world];
-        let config = &self.configs[key.algo];
+        let config = &self.configs[key.algo].for_task(task);
         let dir = RunDir::under(&options.out, &world.name, &config.algo, key.seed)?;
         if options.resume
             && let Some(report) = finished_run(&dir, world, task, config, key.seed, options.rrd)
@@ -251,6 +254,8 @@ impl Sweep {
         if trained.outcome.stopped_early {
             return Ok(None);
         }
+        // A run that settled before its budget's end: its remaining episodes count as done.
+        bar.inc((config.episodes - trained.outcome.episodes.len()) as u64);
         let mut report = Report::new(&world.name, task);
         report.planner = Some(PlannerReport::trained(&trained, key.seed)?);
         dir.write(&trained.outcome, &report, task.grid_size())?;

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::env::{Encoding, RewardPreset};
+use crate::grid::Task;
 
 /// How the bootstrap action is chosen and valued.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,8 +93,13 @@ pub struct LearnerConfig {
     /// Reward preset the agent learns from (the tables also record paper returns). Default
     /// `shortest`: under `paper` a longer path scores more (see the README).
     pub reward: RewardPreset,
-    /// Training episodes. Default 600: IDDQN's training episodes settle after 180-340.
+    /// Training episodes: the budget's ceiling. Default 0: from the task, by
+    /// [`LearnerConfig::budget`] (600 on `complex`, where IDDQN's episodes settle after 180-340).
     pub episodes: usize,
+    /// Stop once exploration has ended (epsilon at its end value) and this many greedy
+    /// evaluations in a row reached the goal with the same number of moves (0: run every
+    /// episode of the budget). Default 4 (100 episodes at `eval_every` 25).
+    pub stop_when_stable: usize,
     /// Extra truncation after this many steps per episode (0: only the paper's reward floor).
     pub max_episode_steps: u32,
     /// Discount factor. Default 0.95: with 0.99 training settled later and one seed in
@@ -149,7 +155,8 @@ impl Default for LearnerConfig {
             hidden: vec![128],
             output_init_scale: 0.1,
             reward: RewardPreset::Shortest,
-            episodes: 600,
+            episodes: 0,
+            stop_when_stable: 4,
             max_episode_steps: 0,
             gamma: 0.95,
             learning_rate: 3e-3,
@@ -169,11 +176,39 @@ impl Default for LearnerConfig {
 }
 
 impl LearnerConfig {
+    /// The training budget in episodes for a task of `free_cells` free cells whose shortest
+    /// path is `shortest_moves` long: [`BUDGET_PER_FREE_CELL`] per free cell, at least
+    /// [`BUDGET_MIN`], rounded up to a multiple of 25 (the evaluation period).
+    pub fn budget(free_cells: usize, _shortest_moves: usize) -> usize {
+        let raw = (BUDGET_PER_FREE_CELL * free_cells as f64).ceil() as usize;
+        raw.max(BUDGET_MIN).div_ceil(25) * 25
+    }
+
+    /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].
+    pub fn for_task(&self, task: &Task) -> LearnerConfig {
+        self.for_grid(task.grid.cols() * task.grid.rows() - task.grid.blocked_count(), task.shortest_moves())
+    }
+
+    /// [`LearnerConfig::for_task`] from the task's two figures.
+    pub fn for_grid(&self, free_cells: usize, shortest_moves: usize) -> LearnerConfig {
+        let mut config = self.clone();
+        if config.episodes == 0 {
+            config.episodes = LearnerConfig::budget(free_cells, shortest_moves);
+        }
+        config
+    }
+
     /// Epsilon for an episode: linear from start to end over `exploration_fraction` of the run.
     pub fn epsilon(&self, episode: usize) -> f32 {
         let span = (self.exploration_fraction * self.episodes as f32).max(1.0);
         let t = (episode as f32 / span).min(1.0);
         self.epsilon_start + t * (self.epsilon_end - self.epsilon_start)
+    }
+
+    /// Whether epsilon has reached its end value by (0-based) `episode`.
+    pub fn explored_by(&self, episode: usize) -> bool {
+        let span = (self.exploration_fraction * self.episodes as f32).max(1.0);
+        episode as f32 >= span
     }
 
     /// Adam step size for an episode.
@@ -215,7 +250,15 @@ impl LearnerConfig {
                 )
             }
         };
-        within("episodes", self.episodes, LIMITS.episodes)?;
+        if self.episodes > LIMITS.episodes {
+            return bad(
+                "episodes",
+                &format!(
+                    "must be at most {} (0: from the task), got {}",
+                    LIMITS.episodes, self.episodes
+                ),
+            );
+        }
         within("n_step", self.n_step, LIMITS.n_step)?;
         within("batch_size", self.batch_size, LIMITS.batch_size)?;
         within("buffer_size", self.buffer_size, LIMITS.buffer_size)?;
@@ -271,6 +314,12 @@ impl LearnerConfig {
         Ok(())
     }
 }
+
+/// Episodes of budget per free cell of the task. On `complex` (675 free cells) this gives
+/// the 600 episodes chosen there.
+pub const BUDGET_PER_FREE_CELL: f64 = 0.9;
+/// The smallest budget, in episodes.
+pub const BUDGET_MIN: usize = 300;
 
 /// The largest values a config may give to what sizes memory, so that no input can make an
 /// allocation overflow or exhaust the machine (a 50k-transition buffer of the default

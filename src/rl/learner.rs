@@ -58,6 +58,9 @@ pub struct TrainOutcome {
     pub gradient_steps: u64,
     /// Whether the observer stopped the run early.
     pub stopped_early: bool,
+    /// The episode after which the run stopped because its greedy path had settled
+    /// (`stop_when_stable`); `None` if it ran its whole budget or was stopped.
+    pub settled_after: Option<usize>,
 }
 
 /// Pending steps of the current episode not yet folded into an n-step transition.
@@ -100,8 +103,17 @@ pub struct Learner {
 
 impl Learner {
     /// A learner for an environment; every random source derives from `seed`.
+    /// A config whose `episodes` is 0 gets the budget of the environment's task.
     pub fn new(config: LearnerConfig, env: &GridEnv, seed: u64) -> Learner {
         let grid = env.grid();
+        let config = if config.episodes == 0 {
+            let free = grid.cols() * grid.rows() - grid.blocked_count();
+            let shortest = crate::grid::shortest_path(grid, env.start(), env.goal())
+                .map_or(grid.cols() + grid.rows(), |path| path.len() - 1);
+            config.for_grid(free, shortest)
+        } else {
+            config
+        };
         let inputs = config.encoding.dim(grid.cols(), grid.rows());
         let mut sizes = vec![inputs];
         sizes.extend(&config.hidden);
@@ -195,6 +207,9 @@ impl Learner {
         let mut records = Vec::with_capacity(episodes);
         let mut stopped_early = false;
         let mut eval_env = env.clone();
+        let mut settled_after = None;
+        // Greedy evaluations in a row that reached the goal with the same number of moves.
+        let (mut stable_evals, mut last_length) = (0, 0);
         for episode in 0..episodes {
             let mut record = self.run_episode(env, episode);
             if self.stopped {
@@ -204,16 +219,31 @@ impl Learner {
             }
             if eval_every > 0 && (episode + 1) % eval_every == 0 {
                 let path = self.policy_view().greedy_path(&mut eval_env);
-                record.greedy_path_length = Some(if path.last() == Some(&eval_env.goal()) {
+                let length = if path.last() == Some(&eval_env.goal()) {
                     path.len() - 1
                 } else {
                     0
-                });
+                };
+                record.greedy_path_length = Some(length);
+                stable_evals = match length {
+                    0 => 0,
+                    _ if length == last_length => stable_evals + 1,
+                    _ => 1,
+                };
+                last_length = length;
             }
+            let explored = self.config.explored_by(episode);
+            let settled = self.config.stop_when_stable > 0
+                && explored
+                && stable_evals >= self.config.stop_when_stable;
             let flow = observe(&record, &self);
             records.push(record);
             if flow.is_break() {
                 stopped_early = true;
+                break;
+            }
+            if settled {
+                settled_after = Some(episode + 1);
                 break;
             }
         }
@@ -224,6 +254,7 @@ impl Learner {
             policy: Policy::new(self.config, self.online),
             episodes: records,
             stopped_early,
+            settled_after,
         }
     }
 

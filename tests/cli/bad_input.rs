@@ -206,7 +206,7 @@ fn missing_file_and_bad_flags() {
             "--episodes",
             "18446744073709551615",
         ],
-        "episodes must be between 1 and 10000000",
+        "episodes must be at most 10000000",
     );
     for (set, key) in [
         ("learning_rate_end=-0.001", "learning_rate_end"),

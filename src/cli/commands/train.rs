@@ -18,7 +18,7 @@ use crate::rundir::RunDir;
 /// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
 pub fn train(args: &TrainArgs) -> Result<()> {
     let (world, task) = Task::resolve(&args.world)?;
-    let config = args.learner.config(args.algo)?;
+    let config = args.learner.config(args.algo)?.for_task(&task);
     let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
     let mut progress =
         TrainingProgress::new(config.episodes, &format!("{} {}", world.name, config.algo));
