@@ -6,7 +6,7 @@
 #
 #   scripts/any-world.sh [OUT] [-- EVAL FLAGS...]
 #
-# Environment: SET (report; `tune` runs the tuning set), SEEDS (3), ALGOS (iddqn,ddqn),
+# Environment: SET (report; `tune` runs the tuning set and the bundled worlds), SEEDS (3), ALGOS (iddqn,ddqn),
 # JOBS (cores), ROVER_SIM (a built binary; default: cargo build --release). Flags after `--`
 # go to `rover-sim eval` (for example `--set stop_when_stable=0` while tuning).
 set -euo pipefail
@@ -24,6 +24,8 @@ if [[ -z "${ROVER_SIM:-}" ]]; then
 fi
 
 worlds=(worlds/any-world/"${SET:-report}"/*.ron)
+# The tuning set also holds the bundled worlds, on which the first defaults were chosen.
+[[ "${SET:-report}" == tune ]] && worlds+=(worlds/simple.ron worlds/complex.ron worlds/orchard.ron worlds/quarry.ron)
 flags=(--world "${worlds[@]}" --algo "${ALGOS:-iddqn,ddqn}" --seeds "${SEEDS:-3}" --out "$out")
 [[ -n "${JOBS:-}" ]] && flags+=(--jobs "$JOBS")
 "$ROVER_SIM" eval "${flags[@]}" "$@" >/dev/null

@@ -52,11 +52,13 @@ print(planner["train_seconds"], steps, str(planner["optimal"]).lower())
 EOF
 }
 
-# The baseline's config as --set flags for the new binary (every field, as JSON).
+# The baseline's config as --set flags for the new binary (every field, as JSON). A baseline
+# without the stopping rule ran its whole budget, so the new binary does too.
 config_flags() {
     python3 - "$1" <<'EOF'
 import glob, json, sys
 config = json.load(open(glob.glob(sys.argv[1] + "/*/config.json")[0]))
+config.setdefault("stop_when_stable", 0)
 for key, value in config.items():
     if key != "algo":
         print(f"--set={key}={json.dumps(value)}")

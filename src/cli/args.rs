@@ -55,9 +55,9 @@ pub enum Command {
 /// Which planner and how to train it: shared by `train`, `run` and `eval`.
 #[derive(Debug, Clone, Args)]
 pub struct LearnerArgs {
-    /// Training episodes: the budget's ceiling (default, or 0: from the world, 0.9 per free
-    /// cell, at least 300). A run stops sooner once its greedy path has settled, unless
-    /// `--set stop_when_stable=0`.
+    /// Training episodes: the budget's ceiling (default, or 0: from the world, the larger of
+    /// 0.9 per free cell and 10 per move of the A* path, at least 300). A run stops sooner
+    /// once its greedy path has settled, unless `--set stop_when_stable=0`.
     #[arg(long)]
     pub episodes: Option<usize>,
     /// Reward preset the agent learns from: `shortest` (default, measured best) or `paper`.

@@ -94,11 +94,13 @@ pub struct LearnerConfig {
     /// `shortest`: under `paper` a longer path scores more (see the README).
     pub reward: RewardPreset,
     /// Training episodes: the budget's ceiling. Default 0: from the task, by
-    /// [`LearnerConfig::budget`] (600 on `complex`, where IDDQN's episodes settle after 180-340).
+    /// [`LearnerConfig::budget`] (625 on `complex`, where IDDQN's episodes settle after 180-340).
     pub episodes: usize,
     /// Stop once exploration has ended (epsilon at its end value) and this many greedy
     /// evaluations in a row reached the goal with the same number of moves (0: run every
-    /// episode of the budget). Default 4 (100 episodes at `eval_every` 25).
+    /// episode of the budget). Default 4 (100 episodes at `eval_every` 25): on the tuning
+    /// worlds all 96 runs planned the same path with it as without, and the sweep took 3 min
+    /// 13 s instead of 3 min 42 s.
     pub stop_when_stable: usize,
     /// Extra truncation after this many steps per episode (0: only the paper's reward floor).
     pub max_episode_steps: u32,
@@ -126,7 +128,9 @@ pub struct LearnerConfig {
     pub target_period: usize,
     /// Initial exploration rate.
     pub epsilon_start: f32,
-    /// Final exploration rate. Default 0.01: with 0 the complex world was solved in 2 of 4 seeds.
+    /// Final exploration rate. Default 0.05: on the tuning worlds (docs/tuning.md) 69 of 96
+    /// IDDQN and DDQN runs planned the optimum with it against 67 with 0.01; with 0 the
+    /// complex world was solved in 2 of 4 seeds.
     pub epsilon_end: f32,
     /// Fraction of the episodes over which epsilon decays linearly to its end value.
     /// Default 0.3 (180 of 600 episodes): 0.5 only delayed convergence.
@@ -168,7 +172,7 @@ impl Default for LearnerConfig {
             train_frequency: 1,
             target_period: 500,
             epsilon_start: 1.0,
-            epsilon_end: 0.01,
+            epsilon_end: 0.05,
             exploration_fraction: 0.3,
             eval_every: 25,
         }
@@ -179,9 +183,10 @@ impl LearnerConfig {
     /// The training budget in episodes for a task of `free_cells` free cells whose shortest
     /// path is `shortest_moves` long: [`BUDGET_PER_FREE_CELL`] per free cell, at least
     /// [`BUDGET_MIN`], rounded up to a multiple of 25 (the evaluation period).
-    pub fn budget(free_cells: usize, _shortest_moves: usize) -> usize {
-        let raw = (BUDGET_PER_FREE_CELL * free_cells as f64).ceil() as usize;
-        raw.max(BUDGET_MIN).div_ceil(25) * 25
+    pub fn budget(free_cells: usize, shortest_moves: usize) -> usize {
+        let per_cell = (BUDGET_PER_FREE_CELL * free_cells as f64).ceil() as usize;
+        let per_move = BUDGET_PER_MOVE * shortest_moves;
+        per_cell.max(per_move).max(BUDGET_MIN).div_ceil(25) * 25
     }
 
     /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].
@@ -315,9 +320,14 @@ impl LearnerConfig {
     }
 }
 
-/// Episodes of budget per free cell of the task. On `complex` (675 free cells) this gives
-/// the 600 episodes chosen there.
+/// Episodes of budget per free cell of the task: on `complex` (675 free cells) about the 600
+/// episodes chosen there, and on the 50 x 50 `open-b` 2225, which it needs (docs/tuning.md).
 pub const BUDGET_PER_FREE_CELL: f64 = 0.9;
+/// Episodes of budget per move of the task's shortest path. Long, narrow worlds have few free
+/// cells but need long exploration: on the tuning worlds, 10 per move took the runs that
+/// reached the goal from 83 to 89 of 96 (docs/tuning.md); the spiral `rings-b` first reaches
+/// its goal after about 250 episodes, so 300 in all left it unsolved.
+pub const BUDGET_PER_MOVE: usize = 10;
 /// The smallest budget, in episodes.
 pub const BUDGET_MIN: usize = 300;
 
