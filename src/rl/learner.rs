@@ -217,7 +217,8 @@ impl Learner {
                 stopped_early = true;
                 break;
             }
-            if eval_every > 0 && (episode + 1) % eval_every == 0 {
+            let evaluated = eval_every > 0 && (episode + 1) % eval_every == 0;
+            if evaluated {
                 let path = self.policy_view().greedy_path(&mut eval_env);
                 let length = if path.last() == Some(&eval_env.goal()) {
                     path.len() - 1
@@ -232,9 +233,10 @@ impl Learner {
                 };
                 last_length = length;
             }
-            let explored = self.config.explored_by(episode);
-            let settled = self.config.stop_when_stable > 0
-                && explored
+            // Checked right after an evaluation, so that the policy kept is the one evaluated.
+            let settled = evaluated
+                && self.config.stop_when_stable > 0
+                && self.config.explored_by(episode)
                 && stable_evals >= self.config.stop_when_stable;
             let flow = observe(&record, &self);
             records.push(record);
@@ -781,6 +783,69 @@ mod tests {
         };
         assert_eq!(bits(&a), bits(&b));
         assert_ne!(bits(&a), bits(&c), "another seed explores differently");
+    }
+
+    #[test]
+    fn the_budget_follows_the_free_cells_and_the_path_with_a_floor() {
+        // complex: 675 free cells, 52 moves -> 0.9 x 675 = 607.5, rounded up to 625.
+        assert_eq!(LearnerConfig::budget(675, 52), 625);
+        // A 17 x 17 spiral: few free cells, a long path -> 10 x 97 = 970, rounded up to 975.
+        assert_eq!(LearnerConfig::budget(214, 97), 975);
+        // A tiny world gets the floor.
+        assert_eq!(LearnerConfig::budget(20, 5), 300);
+        // Explicit episodes are kept; 0 is replaced.
+        let fixed = LearnerConfig {
+            episodes: 40,
+            ..LearnerConfig::default()
+        };
+        assert_eq!(fixed.for_grid(675, 52).episodes, 40);
+        assert_eq!(LearnerConfig::default().for_grid(675, 52).episodes, 625);
+        let env = corridor_env();
+        assert_eq!(
+            Learner::new(LearnerConfig::default(), &env, 1).config().episodes,
+            300,
+            "a learner resolves the budget of its environment"
+        );
+    }
+
+    #[test]
+    fn a_run_stops_once_explored_and_its_greedy_path_is_stable() {
+        let train = |stop_when_stable| {
+            let mut env = corridor_env();
+            let cfg = LearnerConfig {
+                episodes: 200,
+                eval_every: 5,
+                stop_when_stable,
+                learning_starts: 10,
+                ..Algo::Iddqn.config()
+            };
+            Learner::new(cfg, &env, 3).train(&mut env, |_, _| ControlFlow::Continue(()))
+        };
+        let settled = train(3);
+        let full = train(0);
+        assert_eq!(full.episodes.len(), 200);
+        assert_eq!(full.settled_after, None);
+        let after = settled.settled_after.expect("a 5-move corridor settles");
+        assert_eq!(settled.episodes.len(), after);
+        assert!(after < 200);
+        // Right after an evaluation, once exploration (30% of 200 episodes) was over, and the
+        // last three evaluations reached the goal with the same number of moves.
+        assert!(after > 60, "stopped at {after}, before exploration ended");
+        assert_eq!(after % 5, 0, "stopped at {after}, not after an evaluation");
+        let lengths: Vec<usize> = settled
+            .episodes
+            .iter()
+            .filter_map(|e| e.greedy_path_length)
+            .collect();
+        let last = &lengths[lengths.len() - 3..];
+        assert!(last.iter().all(|&l| l == 5), "last evaluations {last:?}");
+        // Up to the stop, the two runs are the same run.
+        let bits = |r: &[EpisodeRecord]| {
+            r.iter()
+                .map(|e| (e.steps, e.return_train.to_bits(), e.mean_loss.to_bits()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&settled.episodes), bits(&full.episodes[..after]));
     }
 
     use super::super::Algo;

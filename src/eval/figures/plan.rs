@@ -276,9 +276,9 @@ mod tests {
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
     }
 
-    /// Made-up curves for every run (its episodes.csv is not committed): steps falling
-    /// from about 900 to the optimum and returns rising, with seed-dependent wiggle; the
-    /// last seed of `ddqn` stops 100 episodes early.
+    /// Made-up curves for every run (its episodes.csv is not committed): 600 episodes of
+    /// steps falling from about 900 to the optimum and returns rising, with seed-dependent
+    /// wiggle; the last seed of `ddqn` stops 100 episodes early.
     fn synthetic_curves(results: &Results) -> Vec<Curves> {
         results
             .runs
@@ -286,7 +286,7 @@ mod tests {
             .map(|run| {
                 let p = run.planner.as_ref().unwrap();
                 let short = p.algo == "ddqn" && p.seed == results.sweep.seeds;
-                let episodes = if short { p.episodes - 100 } else { p.episodes };
+                let episodes = if short { 500 } else { 600 };
                 let k = results
                     .sweep
                     .algos
