@@ -176,7 +176,11 @@ impl Sweep {
         );
         let episodes: usize = keys
             .iter()
-            .map(|k| self.configs[k.algo].for_task(&self.worlds[k.world].1).episodes)
+            .map(|k| {
+                self.configs[k.algo]
+                    .for_task(&self.worlds[k.world].1)
+                    .episodes
+            })
             .sum();
         let bar = &options.progress;
         bar.set_length(episodes as u64);

@@ -191,7 +191,10 @@ impl LearnerConfig {
 
     /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].
     pub fn for_task(&self, task: &Task) -> LearnerConfig {
-        self.for_grid(task.grid.cols() * task.grid.rows() - task.grid.blocked_count(), task.shortest_moves())
+        self.for_grid(
+            task.grid.cols() * task.grid.rows() - task.grid.blocked_count(),
+            task.shortest_moves(),
+        )
     }
 
     /// [`LearnerConfig::for_task`] from the task's two figures.

@@ -14,8 +14,8 @@ use rand_chacha::ChaCha8Rng;
 use rapier2d::na::DMatrix;
 use serde::{Deserialize, Serialize};
 
-use super::frozen::FrozenNet;
 use super::config::{ActionMask, LearnerConfig, LossKind, ReplayKind, TargetRule};
+use super::frozen::FrozenNet;
 use super::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
 use super::policy::{Policy, argmax, greedy_action};
 use super::replay::{Batch, Replay, ReplayStore, TransitionIn};
@@ -676,7 +676,11 @@ mod tests {
         );
         learner.gradient_step(); // the sync step
         assert_eq!(learner.gradient_steps / 3, syncs_so_far + 1);
-        assert_eq!(learner.previous_target.net(), &target_before, "theta2 <- theta1");
+        assert_eq!(
+            learner.previous_target.net(),
+            &target_before,
+            "theta2 <- theta1"
+        );
         assert_eq!(learner.target.net(), &learner.online, "theta1 <- theta");
         assert_ne!(learner.target.net(), &target_before);
     }
@@ -761,6 +765,14 @@ mod tests {
         );
     }
 
+    /// Each episode's steps, return and loss as bits (a NaN loss equals itself).
+    fn episode_bits(episodes: &[EpisodeRecord]) -> Vec<(u32, u64, u64)> {
+        episodes
+            .iter()
+            .map(|e| (e.steps, e.return_train.to_bits(), e.mean_loss.to_bits()))
+            .collect()
+    }
+
     #[test]
     fn same_seed_same_episodes_bit_for_bit() {
         let run = |seed| {
@@ -776,13 +788,12 @@ mod tests {
                 .episodes
         };
         let (a, b, c) = (run(4), run(4), run(5));
-        let bits = |r: &[EpisodeRecord]| {
-            r.iter()
-                .map(|e| (e.steps, e.return_train.to_bits(), e.mean_loss.to_bits()))
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(bits(&a), bits(&b));
-        assert_ne!(bits(&a), bits(&c), "another seed explores differently");
+        assert_eq!(episode_bits(&a), episode_bits(&b));
+        assert_ne!(
+            episode_bits(&a),
+            episode_bits(&c),
+            "another seed explores differently"
+        );
     }
 
     #[test]
@@ -802,7 +813,9 @@ mod tests {
         assert_eq!(LearnerConfig::default().for_grid(675, 52).episodes, 625);
         let env = corridor_env();
         assert_eq!(
-            Learner::new(LearnerConfig::default(), &env, 1).config().episodes,
+            Learner::new(LearnerConfig::default(), &env, 1)
+                .config()
+                .episodes,
             300,
             "a learner resolves the budget of its environment"
         );
@@ -840,12 +853,10 @@ mod tests {
         let last = &lengths[lengths.len() - 3..];
         assert!(last.iter().all(|&l| l == 5), "last evaluations {last:?}");
         // Up to the stop, the two runs are the same run.
-        let bits = |r: &[EpisodeRecord]| {
-            r.iter()
-                .map(|e| (e.steps, e.return_train.to_bits(), e.mean_loss.to_bits()))
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(bits(&settled.episodes), bits(&full.episodes[..after]));
+        assert_eq!(
+            episode_bits(&settled.episodes),
+            episode_bits(&full.episodes[..after])
+        );
     }
 
     use super::super::Algo;

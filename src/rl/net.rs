@@ -8,13 +8,12 @@
 //! gather instead of a 900-wide matrix product, and Adam updates only the first-layer
 //! columns that received gradient (lazy Adam, as TensorFlow's LazyAdam or PyTorch's SparseAdam).
 //!
-//! The dense products call `matrixmultiply::sgemm` (the kernel ndarray uses) directly, with
-//! strides standing in for transposes. nalgebra's own `gemm` hands off to it only when every
-//! dimension exceeds 5, and our output layer has 4 rows: on this machine the naive path took
-//! 28 us for the 4x128 by 128x64 forward product against 7.7 us through matrixmultiply, and
-//! 26 us against 3.8 us for the weight gradient (one run of a throwaway micro-benchmark). With
-//! it the whole batch-64 gradient step (`cargo bench --bench learner`) went from 196 us to
-//! 78.5 us.
+//! Layers of at most eight outputs (the Q-value layer) run hand-written loops; wider layers
+//! call `matrixmultiply::sgemm` (the kernel ndarray uses) directly, with strides standing in
+//! for transposes. The forward, backward and Adam loops are compiled twice, for AVX2 and
+//! portable SSE2, and chosen at run time; Rust never contracts a multiply and an add into an
+//! FMA, so both compute the same bits. Adam flushes moments that would turn subnormal. The
+//! measurements behind each choice are beside it and in the README's "Performance".
 
 use rand::Rng;
 use rapier2d::na::{DMatrix, DVector};
@@ -246,7 +245,9 @@ impl Mlp {
         grads: &mut Gradients,
     ) {
         let layers = self.layers();
-        act.dz[layers - 1].as_mut_slice().copy_from_slice(d_out.as_slice());
+        act.dz[layers - 1]
+            .as_mut_slice()
+            .copy_from_slice(d_out.as_slice());
         for l in (1..layers).rev() {
             let (before, after) = act.dz.split_at_mut(l);
             dense_backward(
@@ -370,7 +371,11 @@ fn small_forward<const OUT: usize>(
         }
         for (o, (z, b)) in z_s.iter_mut().zip(b.iter()).enumerate() {
             let row = &rows[o * inputs..(o + 1) * inputs];
-            let tail: f32 = row[whole..].iter().zip(&a_s[whole..]).map(|(w, a)| w * a).sum();
+            let tail: f32 = row[whole..]
+                .iter()
+                .zip(&a_s[whole..])
+                .map(|(w, a)| w * a)
+                .sum();
             *z = b + (lanes[o].iter().sum::<f32>() + tail);
         }
     }
@@ -748,8 +753,15 @@ mod tests {
 
     #[test]
     fn gradients_match_finite_differences() {
+        // Small layers only (the hand-written kernels), and a 12 -> 10 layer wider than
+        // SMALL_LAYER_OUTPUTS (sgemm) between small ones.
+        gradients_match_finite_differences_of(&[6, 5, 4, 3]);
+        gradients_match_finite_differences_of(&[6, 12, 10, 3]);
+    }
+
+    fn gradients_match_finite_differences_of(sizes: &[usize]) {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let net = Mlp::new(&[6, 5, 4, 3], 1.0, &mut rng);
+        let net = Mlp::new(sizes, 1.0, &mut rng);
         let mut x = SparseBatch::new(4, 6);
         for s in 0..4 {
             let dense: Vec<f32> = (0..6)
@@ -798,8 +810,40 @@ mod tests {
                 );
             }
         }
-        assert_eq!(checked, 6 * 5 + 5 * 4 + 4 * 3);
+        let weights: usize = sizes.windows(2).map(|w| w[0] * w[1]).sum();
+        assert_eq!(checked, weights);
         assert!(grads.norm() > 0.0);
+    }
+
+    #[test]
+    fn the_avx2_and_portable_builds_compute_the_same_bits() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        for sizes in [[40, 32, 4], [40, 12, 10]] {
+            let net = Mlp::new(&sizes, 0.5, &mut rng);
+            let mut x = SparseBatch::new(8, 3);
+            for s in 0..8 {
+                let mut dense = vec![0.0; 40];
+                for _ in 0..3 {
+                    dense[rng.random_range(0..40)] = rng.random_range(-1.0..1.0);
+                }
+                x.set_dense(s, &dense);
+            }
+            let d_out = DMatrix::from_fn(sizes[2], 8, |_, _| rng.random_range(-1.0f32..1.0));
+            let (mut act_a, mut act_b) = (Activations::new(&sizes, 8), Activations::new(&sizes, 8));
+            let (mut grads_a, mut grads_b) =
+                (Gradients::zeros_like(&net), Gradients::zeros_like(&net));
+            let out_a = net.forward(&x, &mut act_a).clone();
+            net.forward_portable(&x, &mut act_b);
+            assert_eq!(out_a, act_b.z[1], "forward, {sizes:?}");
+            net.backward(&x, &mut act_a, &d_out, &mut grads_a);
+            net.backward_portable(&x, &mut act_b, &d_out, &mut grads_b);
+            assert_eq!(grads_a.w, grads_b.w, "backward, {sizes:?}");
+            let (mut net_a, mut net_b) = (net.clone(), net.clone());
+            let (mut adam_a, mut adam_b) = (Adam::new(&net, 1e-2), Adam::new(&net, 1e-2));
+            adam_a.step(&mut net_a, &grads_a);
+            adam_b.step_portable(&mut net_b, &grads_b);
+            assert_eq!(net_a, net_b, "Adam, {sizes:?}");
+        }
     }
 
     #[test]
