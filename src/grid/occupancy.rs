@@ -208,6 +208,11 @@ impl OccupancyGrid {
         self.blocked.iter().filter(|b| **b).count()
     }
 
+    /// Number of free cells.
+    pub fn free_count(&self) -> usize {
+        self.blocked.len() - self.blocked_count()
+    }
+
     /// Blocked cells over all cells.
     pub fn obstacle_ratio(&self) -> f64 {
         self.blocked_count() as f64 / (self.cols * self.rows) as f64

@@ -96,9 +96,9 @@ pub struct LearnerConfig {
     /// Training episodes: the budget's ceiling. Default 0: from the task, by
     /// [`LearnerConfig::budget`] (625 on `complex`, where IDDQN's episodes settle after 180-340).
     pub episodes: usize,
-    /// Stop once exploration has ended (epsilon at its end value) and this many greedy
-    /// evaluations in a row reached the goal with the same number of moves (0: run every
-    /// episode of the budget). Default 4 (100 episodes at `eval_every` 25): on the tuning
+    /// Stop right after a greedy evaluation once exploration has ended (epsilon at its end
+    /// value) and this many evaluations in a row reached the goal with the same number of
+    /// moves (0: run every episode of the budget). Default 4 (100 episodes at `eval_every` 25): on the tuning
     /// worlds all 96 runs planned the same path with it as without, and the sweep took 3 min
     /// 13 s instead of 3 min 42 s.
     pub stop_when_stable: usize,
@@ -181,8 +181,9 @@ impl Default for LearnerConfig {
 
 impl LearnerConfig {
     /// The training budget in episodes for a task of `free_cells` free cells whose shortest
-    /// path is `shortest_moves` long: [`BUDGET_PER_FREE_CELL`] per free cell, at least
-    /// [`BUDGET_MIN`], rounded up to a multiple of 25 (the evaluation period).
+    /// path is `shortest_moves` long: the larger of [`BUDGET_PER_FREE_CELL`] per free cell and
+    /// [`BUDGET_PER_MOVE`] per move, at least [`BUDGET_MIN`], rounded up to a multiple of 25
+    /// (the evaluation period).
     pub fn budget(free_cells: usize, shortest_moves: usize) -> usize {
         let per_cell = (BUDGET_PER_FREE_CELL * free_cells as f64).ceil() as usize;
         let per_move = BUDGET_PER_MOVE * shortest_moves;
@@ -191,10 +192,7 @@ impl LearnerConfig {
 
     /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].
     pub fn for_task(&self, task: &Task) -> LearnerConfig {
-        self.for_grid(
-            task.grid.cols() * task.grid.rows() - task.grid.blocked_count(),
-            task.shortest_moves(),
-        )
+        self.for_grid(task.grid.free_count(), task.shortest_moves())
     }
 
     /// [`LearnerConfig::for_task`] from the task's two figures.
@@ -208,15 +206,18 @@ impl LearnerConfig {
 
     /// Epsilon for an episode: linear from start to end over `exploration_fraction` of the run.
     pub fn epsilon(&self, episode: usize) -> f32 {
-        let span = (self.exploration_fraction * self.episodes as f32).max(1.0);
-        let t = (episode as f32 / span).min(1.0);
+        let t = (episode as f32 / self.exploration_span()).min(1.0);
         self.epsilon_start + t * (self.epsilon_end - self.epsilon_start)
     }
 
     /// Whether epsilon has reached its end value by (0-based) `episode`.
     pub fn explored_by(&self, episode: usize) -> bool {
-        let span = (self.exploration_fraction * self.episodes as f32).max(1.0);
-        episode as f32 >= span
+        episode as f32 >= self.exploration_span()
+    }
+
+    /// Episodes over which epsilon decays (at least one).
+    fn exploration_span(&self) -> f32 {
+        (self.exploration_fraction * self.episodes as f32).max(1.0)
     }
 
     /// Adam step size for an episode.

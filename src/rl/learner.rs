@@ -107,10 +107,9 @@ impl Learner {
     pub fn new(config: LearnerConfig, env: &GridEnv, seed: u64) -> Learner {
         let grid = env.grid();
         let config = if config.episodes == 0 {
-            let free = grid.cols() * grid.rows() - grid.blocked_count();
             let shortest = crate::grid::shortest_path(grid, env.start(), env.goal())
                 .map_or(grid.cols() + grid.rows(), |path| path.len() - 1);
-            config.for_grid(free, shortest)
+            config.for_grid(grid.free_count(), shortest)
         } else {
             config
         };

@@ -120,8 +120,11 @@ mod tests {
             }
         }
         let grid = &task.grid;
-        let free = grid.cols() * grid.rows() - grid.blocked_count();
-        assert_eq!(arrows, free - 1, "one arrow per free cell but the goal");
+        assert_eq!(
+            arrows,
+            grid.free_count() - 1,
+            "one arrow per free cell but the goal"
+        );
         // The static frame, and the image at episode 7.
         assert_eq!(images, 2);
     }
