@@ -1,13 +1,17 @@
 //! Headless physics execution: driving `complex.ron`'s A* path end to end (world build,
-//! every rapier step, controller and bookkeeping), and one bare physics step. Prints the
-//! drive's simulated seconds so the time per iteration reads as a speed-up over real time.
+//! every rapier step, controller and bookkeeping), one bare physics step, one lidar scan, and
+//! `complex-dynamic.ron` driven blind (movers, no lidar) and closed-loop (movers, lidar,
+//! repairs). Prints each drive's simulated seconds so the time per iteration reads as a
+//! speed-up over real time.
 use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rover_sim::grid::Task;
+use rover_sim::plan::{DriveSettings, drive_with};
 use rover_sim::sim::{
-    ExecuteOptions, Physics, PhysicsConfig, WaypointController, Waypoints, WheelCommand, execute,
+    ExecuteOptions, Lidar, Physics, PhysicsConfig, WaypointController, Waypoints, WheelCommand,
+    execute,
 };
 use rover_sim::world::World;
 
@@ -45,7 +49,7 @@ fn drive_complex(c: &mut Criterion) {
 
 fn physics_step(c: &mut Criterion) {
     let (world, _) = complex_path();
-    let mut physics = Physics::new(&world, &PhysicsConfig::default());
+    let mut physics = Physics::new(&world, &PhysicsConfig::default(), 0);
     // Turning in place keeps the rover clear of everything however long criterion runs.
     let spin = WheelCommand {
         left: -0.5,
@@ -56,5 +60,62 @@ fn physics_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, drive_complex, physics_step);
+fn lidar_scan(c: &mut Criterion) {
+    let world = World::resolve("complex-dynamic.ron").expect("bundled world");
+    let physics = Physics::new(&world, &PhysicsConfig::default(), 1);
+    let mut lidar = Lidar::new(world.rover.lidar, 1);
+    c.bench_function("lidar/scan_90_beams_complex_dynamic", |b| {
+        b.iter(|| black_box(lidar.scan(&physics)))
+    });
+}
+
+/// Drives complex-dynamic.ron's A* path blind and closed-loop over seeds 1..=5 and prints
+/// the speed-up over real time of each (simulated seconds over wall seconds, summed).
+fn drive_complex_dynamic(c: &mut Criterion) {
+    let world = World::resolve("complex-dynamic.ron").expect("bundled world");
+    let task = Task::new(&world).expect("validated world has a path");
+    for (name, replan) in [("blind", false), ("closed_loop", true)] {
+        let settings = |seed| DriveSettings {
+            replan,
+            seed,
+            ..DriveSettings::default()
+        };
+        let (mut sim, mut wall) = (0.0, 0.0);
+        for seed in 1..=5 {
+            let clock = Instant::now();
+            let drive = drive_with(&world, &task, &task.shortest, &settings(seed), None);
+            wall += clock.elapsed().as_secs_f64();
+            sim += drive.trajectory.sim_seconds();
+        }
+        eprintln!(
+            "physics/drive_complex_dynamic_{name}: {sim:.1} s simulated over seeds 1-5 in {:.1} ms wall = {:.0}x real time{}",
+            wall * 1e3,
+            sim / wall,
+            if replan {
+                " (movers, lidar, repairs)"
+            } else {
+                " (movers, no lidar)"
+            }
+        );
+        c.bench_function(&format!("physics/drive_complex_dynamic_{name}"), |b| {
+            b.iter(|| {
+                black_box(drive_with(
+                    &world,
+                    &task,
+                    &task.shortest,
+                    &settings(1),
+                    None,
+                ))
+            })
+        });
+    }
+}
+
+criterion_group!(
+    benches,
+    drive_complex,
+    physics_step,
+    lidar_scan,
+    drive_complex_dynamic
+);
 criterion_main!(benches);

@@ -353,6 +353,16 @@ pub enum Encoding {
 }
 
 impl Encoding {
+    /// Whether the input shows the grid's blocked cells around the agent, so that a policy
+    /// reacts to cells blocked after training (the closed loop's observed cells). A one-hot
+    /// or coordinate input knows the map only through its training.
+    pub fn sees_grid(self) -> bool {
+        matches!(
+            self,
+            Encoding::OneHotNeighbours | Encoding::LocalPatch { .. } | Encoding::WholeGrid
+        )
+    }
+
     /// Number of inputs for a grid of `cols x rows`.
     pub fn dim(self, cols: usize, rows: usize) -> usize {
         match self {

@@ -154,6 +154,22 @@ pub enum WorldProblem {
         /// `obstacle i` or `an arena wall`.
         what: String,
     },
+    /// A mover that cannot move as written.
+    #[error("movers[{index}]: {reason}")]
+    BadMover {
+        /// Index in `movers`.
+        index: usize,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A lidar setting out of range.
+    #[error("rover.lidar.{field} {reason}")]
+    BadLidar {
+        /// Which field.
+        field: &'static str,
+        /// Why it is rejected.
+        reason: String,
+    },
     /// A `--world` name that is neither a file nor a bundled world.
     #[error("no such file, and no bundled world of that name (bundled: {bundled})")]
     NotFound {

@@ -1,13 +1,19 @@
 //! From a task to a driven path: the cell path of a planner (A* or a policy's greedy rollout),
 //! then the one drive pipeline used by `drive` and the main job: cells -> waypoints ->
-//! (optionally) any-angle smoothing -> the rapier2d drive -> the execution report.
+//! (optionally) any-angle smoothing -> the rapier2d drive, blind or closed-loop with repairs
+//! by A* or the policy -> the execution report.
 
 use std::time::Instant;
 
-use crate::grid::{Cell, Task};
+use serde::{Deserialize, Serialize};
+
+use crate::grid::{Cell, OccupancyGrid, Task, shortest_path};
 use crate::report::{ExecutionReport, json_as_written};
 use crate::rl::{GreedyPath, Policy};
-use crate::sim::{ExecuteOptions, Trajectory, WaypointController, Waypoints, execute};
+use crate::sim::{
+    AstarRepair, ExecuteOptions, Navigator, NavigatorConfig, Repair, Trajectory,
+    WaypointController, Waypoints, execute, execute_closed_loop,
+};
 use crate::world::World;
 
 /// The cell path of a saved policy, or of A* when there is none, with the seconds it took.
@@ -33,6 +39,64 @@ pub struct Drive {
     pub controller: WaypointController,
     /// The physics and stopping settings.
     pub options: ExecuteOptions,
+    /// The closed loop's settings, when the plan was repaired while driving.
+    pub navigator: Option<NavigatorConfig>,
+}
+
+/// How to drive a path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DriveSettings {
+    /// Smooth the waypoints any-angle first.
+    pub smooth: bool,
+    /// Close the loop: sense, guard and repair the plan while driving.
+    pub replan: bool,
+    /// Seed of the movers and the lidar noise.
+    pub seed: u64,
+    /// The closed loop's settings.
+    pub navigator: NavigatorConfig,
+}
+
+/// Repairs with a policy's greedy rollout where its input shows the observed cells and the
+/// rollout reaches the goal; with A* otherwise (a one-hot policy cannot see them).
+pub struct PolicyRepair<'a> {
+    policy: &'a Policy,
+}
+
+impl<'a> PolicyRepair<'a> {
+    /// Repairs with `policy`.
+    pub fn new(policy: &'a Policy) -> PolicyRepair<'a> {
+        PolicyRepair { policy }
+    }
+
+    /// Whether the policy itself can repair (its encoding sees the grid); otherwise every
+    /// repair is A*'s.
+    pub fn policy_repairs(&self) -> bool {
+        self.policy.config().encoding.sees_grid()
+    }
+}
+
+impl Repair for PolicyRepair<'_> {
+    fn repair(
+        &mut self,
+        grid: &OccupancyGrid,
+        from: Cell,
+        goal: Cell,
+    ) -> Option<(Vec<Cell>, String)> {
+        let shortest = shortest_path(grid, from, goal)?;
+        if self.policy_repairs() {
+            let task = Task {
+                grid: grid.clone(),
+                start: from,
+                goal,
+                shortest: shortest.clone(),
+            };
+            let path = self.policy.greedy_on(&task);
+            if path.reached_goal {
+                return Some((path.cells, self.policy.config().algo.clone()));
+            }
+        }
+        Some((shortest, "astar".to_string()))
+    }
 }
 
 /// Drives `cells` of `task` in `world` with the default controller and physics.
@@ -45,19 +109,58 @@ pub struct Drive {
 /// assert_eq!(drive.trajectory.collisions(), 0);
 /// ```
 pub fn drive(world: &World, task: &Task, cells: &[Cell], smooth: bool) -> Drive {
+    let settings = DriveSettings {
+        smooth,
+        ..DriveSettings::default()
+    };
+    drive_with(world, task, cells, &settings, None)
+}
+
+/// Drives `cells` with `settings`; closed-loop repairs use `policy` where it can repair
+/// (see [`PolicyRepair`]) and A* otherwise.
+pub fn drive_with(
+    world: &World,
+    task: &Task,
+    cells: &[Cell],
+    settings: &DriveSettings,
+    policy: Option<&Policy>,
+) -> Drive {
     let mut waypoints = Waypoints::for_world(world, &task.grid, cells);
-    if smooth {
+    if settings.smooth {
         waypoints = waypoints.smoothed(world);
     }
     let controller = WaypointController::default();
-    let options = ExecuteOptions::default();
-    let trajectory = execute(world, &waypoints, &controller, &options);
+    let options = ExecuteOptions {
+        seed: settings.seed,
+        ..ExecuteOptions::default()
+    };
+    let trajectory = if settings.replan {
+        let mut astar = AstarRepair;
+        let mut by_policy = policy.map(PolicyRepair::new);
+        let repair: &mut dyn Repair = match &mut by_policy {
+            Some(p) => p,
+            None => &mut astar,
+        };
+        let navigator = Navigator::new(
+            world,
+            &task.grid,
+            cells,
+            task.goal,
+            repair,
+            settings.navigator,
+            settings.seed,
+        );
+        execute_closed_loop(world, &waypoints, &controller, &options, navigator)
+    } else {
+        execute(world, &waypoints, &controller, &options)
+    };
     Drive {
         waypoints,
         trajectory,
-        smooth,
+        smooth: settings.smooth,
         controller,
         options,
+        navigator: settings.replan.then_some(settings.navigator),
     }
 }
 
@@ -66,9 +169,11 @@ impl Drive {
     pub fn report(&self) -> serde_json::Result<ExecutionReport> {
         let config = serde_json::json!({
             "smooth": self.smooth,
+            "replan": self.navigator.is_some(),
             "waypoints": self.waypoints.points().len(),
             "controller": json_as_written(&self.controller)?,
             "options": json_as_written(&self.options)?,
+            "navigator": self.navigator.map(|n| json_as_written(&n)).transpose()?,
         });
         Ok(ExecutionReport::new(&self.trajectory, Some(config)))
     }

@@ -86,6 +86,22 @@ pub struct ExecutionReport {
     pub wall_seconds: f64,
     /// `reached`, `collided` or `timeout`.
     pub outcome: String,
+    /// Distinct contacts between the rover and a mover, whoever moved into whom.
+    #[serde(default)]
+    pub mover_collisions: usize,
+    /// Repairs of the plan that changed it while driving (0 for a blind drive).
+    #[serde(default)]
+    pub replans: usize,
+    /// Closest distance between the rover's footprint and a mover's, metres; null without
+    /// movers.
+    #[serde(default)]
+    pub min_mover_clearance_m: Option<f64>,
+    /// Simulated seconds the closed loop held the rover stopped.
+    #[serde(default)]
+    pub stopped_seconds: f64,
+    /// Repairs per planner (`astar`, or a policy's algorithm).
+    #[serde(default)]
+    pub planner_repairs: std::collections::BTreeMap<String, usize>,
     /// The settings the drive ran with (waypoints, controller gains, physics constants).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub config: Option<serde_json::Value>,
@@ -236,6 +252,17 @@ impl ExecutionReport {
             rms_cross_track_m: trajectory.rms_cross_track_m(),
             wall_seconds: trajectory.wall_seconds,
             outcome: trajectory.outcome.as_str().to_string(),
+            mover_collisions: trajectory.mover_collisions(),
+            replans: trajectory.perception.replans.len(),
+            min_mover_clearance_m: trajectory.min_mover_clearance_m.map(f64::from),
+            stopped_seconds: trajectory.perception.stopped_seconds,
+            planner_repairs: trajectory.perception.replans.iter().fold(
+                std::collections::BTreeMap::new(),
+                |mut counts, r| {
+                    *counts.entry(r.planner.clone()).or_insert(0) += 1;
+                    counts
+                },
+            ),
             config,
         }
     }

@@ -28,6 +28,7 @@ fn open_field(obstacles: Vec<Obstacle>) -> World {
         start_heading: 0.0,
         rover: Default::default(),
         obstacles,
+        movers: vec![],
     }
 }
 
@@ -64,7 +65,7 @@ fn hold(
     seconds: f32,
     command: impl Fn(f32) -> WheelCommand,
 ) -> Vec<rover_sim::sim::RoverState> {
-    let mut physics = Physics::new(world, &PhysicsConfig::default());
+    let mut physics = Physics::new(world, &PhysicsConfig::default(), 0);
     let steps = (seconds / physics.dt()).round() as usize;
     let mut states = vec![physics.rover_state()];
     for _ in 0..steps {

@@ -96,6 +96,13 @@ pub struct RunArgs {
     /// Smooth the path any-angle before driving it (as `drive --smooth`).
     #[arg(long)]
     pub smooth: bool,
+    /// Drive closed-loop (lidar, stop or slow for movers, repair the plan; as
+    /// `drive --replan`). The default when the world has movers.
+    #[arg(long, conflicts_with = "no_replan")]
+    pub replan: bool,
+    /// Drive the first plan blind even in a world with movers.
+    #[arg(long)]
+    pub no_replan: bool,
     /// Episodes between Q-map snapshots in the log (default: a twentieth of the episodes).
     #[arg(long, value_name = "K")]
     pub q_map_every: Option<usize>,
@@ -247,6 +254,18 @@ pub struct DriveArgs {
     /// Smooth the path any-angle (shortcuts proven free by a shape cast of the rover footprint).
     #[arg(long)]
     pub smooth: bool,
+    /// Close the loop: scan with the lidar, stop or slow for movers ahead, and repair the plan
+    /// from the rover's cell when the path ahead is blocked (A*, or the policy where its input
+    /// sees the observed cells). Without it the rover drives its first plan blind.
+    #[arg(long)]
+    pub replan: bool,
+    /// Seed of the movers' random parts (a patrol's phase, a wanderer's headings) and the
+    /// lidar's noise: the same seed gives the same drive bit for bit.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Also write the scene and the drive (movers, scans, repairs) to FILE.rrd.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
     /// Print the JSON report (docs/report.md) with its `execution` part instead of the text.
     #[arg(long)]
     pub json: bool,

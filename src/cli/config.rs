@@ -52,6 +52,15 @@ impl LearnerArgs {
     }
 }
 
+/// The world named `name` and its task, with the world's warnings (fast movers) on stderr.
+pub fn resolve_world(name: &str) -> Result<(World, Task)> {
+    let (world, task) = Task::resolve(name)?;
+    for warning in world.warnings() {
+        eprintln!("rover-sim: warning: {name}: {warning}");
+    }
+    Ok((world, task))
+}
+
 /// A saved policy that fits `task`'s grid.
 pub fn load_policy(path: &Path, task: &Task) -> Result<Policy> {
     let (policy, trained_grid) = Policy::load(path)?;
@@ -83,6 +92,8 @@ pub struct MainJob {
     pub q_map_every: usize,
     /// Smooth the waypoints any-angle before driving.
     pub smooth: bool,
+    /// Drive closed-loop.
+    pub replan: bool,
     /// Where the Rerun log goes.
     pub log: LogTarget,
     /// Where to write each trained planner's run folder, if anywhere.
@@ -93,7 +104,7 @@ impl MainJob {
     /// Turns the typed flags into a checked config: the world loads, the policy loads and fits
     /// the world's grid, the learner settings are valid and the log target is decided.
     pub fn from_args(args: &RunArgs) -> Result<MainJob> {
-        let (world, task) = Task::resolve(&args.world)?;
+        let (world, task) = resolve_world(&args.world)?;
         let policy_file = match (&args.policy, args.pretrained) {
             (Some(path), _) => Some(path.clone()),
             (None, true) => Some(pretrained_policy(&world)?),
@@ -152,6 +163,7 @@ impl MainJob {
             bail!("--save {}: is a folder, expected FILE.rrd", path.display());
         }
         Ok(MainJob {
+            replan: args.replan || (!world.movers.is_empty() && !args.no_replan),
             world,
             task,
             seed: args.seed,

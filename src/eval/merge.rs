@@ -98,7 +98,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
         let name = header.run_dir_name(*key);
         copy_run_dir(&dir.join(&name), &out.join(&name))?;
     }
+    let mut baselines: Vec<super::BaselineDrive> = shards
+        .iter()
+        .flat_map(|s| s.baselines.iter().cloned())
+        .collect();
+    let world_order = |name: &str| header.worlds.iter().position(|w| w.name == name);
+    baselines.sort_by(|a, b| {
+        // The order of an unsharded sweep: world, seed, then blind before closed-loop.
+        (world_order(&a.world), a.seed, &a.planner).cmp(&(
+            world_order(&b.world),
+            b.seed,
+            &b.planner,
+        ))
+    });
     let results = Results {
+        baselines,
         sweep: header,
         runs: runs.into_values().map(|(r, _)| r).collect(),
     };

@@ -1,6 +1,8 @@
 //! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge,
-//! the paper's tables, PNG and SVG figures and the sweep's Rerun recordings.
+//! the paper's tables, PNG and SVG figures, the sweep's Rerun recordings, and closed-loop
+//! drives in worlds with movers.
 pub use curves::{Curves, MeanCurve};
+pub use dynamic::{ASTAR_BLIND, ASTAR_REPLAN, BaselineDrive, succeeded};
 pub use figures::{FigureNote, write_figures};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
@@ -10,6 +12,7 @@ pub use sweep::{MAX_JOBS, Sweep, SweepOptions, parse_algos, write_outputs};
 pub use tables::{AlgoSummary, Spread, tables_markdown};
 
 mod curves;
+mod dynamic;
 mod figures;
 mod merge;
 mod paper;

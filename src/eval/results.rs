@@ -19,7 +19,11 @@ pub struct Results {
     /// The sweep these runs belong to (the same in every shard but for `shard`).
     pub sweep: SweepHeader,
     /// One report per run, `planner` filled, in the sweep's order (world, algorithm, seed).
+    /// In a world with movers each run's path is also driven closed-loop (`execution`).
     pub runs: Vec<Report>,
+    /// The A* drives of every world with movers and seed: blind and closed-loop.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub baselines: Vec<super::dynamic::BaselineDrive>,
 }
 
 /// What was asked for: enough to check that shards belong together and to draw the maps.
@@ -69,6 +73,13 @@ pub struct WorldMap {
     pub shortest_path: usize,
     /// One string per row, row 0 (south) first, one character per column: `#` blocked, `.` free.
     pub blocked: Vec<String>,
+    /// How many movers the world has (its paths are then also driven closed-loop).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub movers: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl WorldMap {
@@ -94,6 +105,7 @@ impl WorldMap {
             goal: task.goal,
             shortest_path: task.shortest_moves(),
             blocked,
+            movers: world.movers.len(),
         }
     }
 

@@ -223,9 +223,25 @@ impl Sweep {
             ))
             .into());
         }
+        // The A* baselines of every world with movers, once per seed of this shard.
+        let baseline_keys: Vec<RunKey> = keys
+            .iter()
+            .copied()
+            .filter(|k| k.algo == 0 && !self.worlds[k.world].0.movers.is_empty())
+            .collect();
+        let baselines = pool.install(|| {
+            baseline_keys
+                .par_iter()
+                .map(|k| {
+                    let (world, task) = &self.worlds[k.world];
+                    super::dynamic::baseline_drives(world, task, k.seed)
+                })
+                .collect::<Result<Vec<_>>>()
+        })?;
         let results = Results {
             sweep: self.header.clone(),
             runs: runs.into_iter().flatten().collect(),
+            baselines: baselines.into_iter().flatten().collect(),
         };
         write_outputs(&options.out, &results)?;
         Ok(results)
@@ -262,6 +278,15 @@ impl Sweep {
         bar.inc((config.episodes - trained.outcome.episodes.len()) as u64);
         let mut report = Report::new(&world.name, task);
         report.planner = Some(PlannerReport::trained(&trained, key.seed)?);
+        if !world.movers.is_empty() {
+            report.execution = Some(super::dynamic::drive_trained(
+                world,
+                task,
+                &trained.greedy.cells,
+                &trained.outcome.policy,
+                key.seed,
+            )?);
+        }
         dir.write(&trained.outcome, &report, task.grid_size())?;
         if options.rrd {
             write_run_rrd(&dir.path().join(RUN_RRD), world, task, &trained, key.seed)?;
@@ -287,12 +312,15 @@ fn finished_run(
     let planner = stored.planner.as_ref()?;
     let same_world = Report {
         planner: stored.planner.clone(),
+        execution: stored.execution.clone(),
         ..Report::new(&world.name, task)
     } == stored;
+    // A run in a world with movers is finished once its closed-loop drive is in.
+    let driven = world.movers.is_empty() || stored.execution.is_some();
     let same_run = planner.seed == seed
         && planner.config == serde_json::to_value(config).ok()?
         && planner.task_digest.as_deref() == Some(task.digest().as_str());
-    (same_world && same_run).then_some(stored)
+    (same_world && same_run && driven).then_some(stored)
 }
 
 /// One line per finished run, for the log of a long sweep.

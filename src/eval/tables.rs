@@ -147,6 +147,9 @@ pub fn tables_markdown(results: &Results, figures: &[FigureNote]) -> String {
     let _ = writeln!(md, "{}", preamble(results));
     for world in &sweep.worlds {
         world_tables(&mut md, results, world);
+        if world.movers > 0 {
+            super::dynamic::dynamic_table(&mut md, results, world);
+        }
     }
     figures_legend(&mut md, figures);
     md

@@ -198,6 +198,12 @@ impl OccupancyGrid {
         col >= 0 && row >= 0 && (col as usize) < self.cols && (row as usize) < self.rows
     }
 
+    /// Marks a cell inside the grid blocked or free (the closed loop's observed cells).
+    pub fn set_blocked(&mut self, cell: Cell, blocked: bool) {
+        let i = self.index(cell);
+        self.blocked[i] = blocked;
+    }
+
     /// The blocked flags, row-major, row 0 at the bottom.
     pub fn blocked_flags(&self) -> &[bool] {
         &self.blocked

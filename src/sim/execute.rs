@@ -1,12 +1,16 @@
 //! The control loop: drive waypoints in the physics world with a `WaypointController` until
-//! the rover arrives, touches something, or runs out of time, recording a `Trajectory`
-//! (poses, wheel speeds and commands, cross-track error, contacts) and its figures.
+//! the rover arrives, touches something static, or runs out of time, recording a `Trajectory`
+//! (poses, wheel speeds and commands, cross-track error, contacts, the movers) and its
+//! figures. Blind, the rover follows its first waypoints; with a [`Navigator`] the same loop
+//! senses, guards and repairs the plan each step.
 
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
 use super::controller::WaypointController;
+use super::movers::MoverPose;
+use super::navigator::{Guard, Navigator, Perception};
 use super::physics::{ContactEvent, Physics, PhysicsConfig};
 use super::waypoints::Waypoints;
 use crate::world::World;
@@ -18,9 +22,14 @@ pub struct ExecuteOptions {
     pub physics: PhysicsConfig,
     /// Simulated time after which the drive ends as a timeout, s.
     pub max_sim_seconds: f64,
-    /// End the drive at the first contact (`Outcome::Collided`). When false the rover keeps
-    /// driving (pushed around by what it hits) and every contact is counted.
+    /// End the drive at the first contact with a wall or static obstacle
+    /// (`Outcome::Collided`). When false the rover keeps driving (pushed around by what it
+    /// hits) and every contact is counted. Contacts with movers never end the drive: each is
+    /// counted and the rover goes on.
     pub stop_on_contact: bool,
+    /// Seed of the movers' random parts and the lidar's noise.
+    #[serde(default)]
+    pub seed: u64,
 }
 
 impl Default for ExecuteOptions {
@@ -29,6 +38,7 @@ impl Default for ExecuteOptions {
             physics: PhysicsConfig::default(),
             max_sim_seconds: 600.0,
             stop_on_contact: true,
+            seed: 0,
         }
     }
 }
@@ -94,6 +104,13 @@ pub struct Trajectory {
     pub outcome: Outcome,
     /// Wall-clock time of the simulation, s (the only field that differs between runs).
     pub wall_seconds: f64,
+    /// The movers at every sample (empty rows in a world without movers).
+    pub movers: Vec<Vec<MoverPose>>,
+    /// The smallest distance between the rover's footprint and a mover's over the drive, m
+    /// (`None` without movers).
+    pub min_mover_clearance_m: Option<f32>,
+    /// What the closed loop sensed and decided (empty for a blind drive).
+    pub perception: Perception,
 }
 
 /// Drives `waypoints` in `world` with `controller`: builds the physics world, then per step
@@ -114,16 +131,70 @@ pub fn execute(
     controller: &WaypointController,
     options: &ExecuteOptions,
 ) -> Trajectory {
+    drive_loop(world, waypoints, controller, options, None)
+}
+
+/// Drives like [`execute`], with `navigator` in the loop: before each step it may scan,
+/// repair the plan (the controller then follows the new waypoints from their start) and hold
+/// or slow the rover.
+pub fn execute_closed_loop(
+    world: &World,
+    waypoints: &Waypoints,
+    controller: &WaypointController,
+    options: &ExecuteOptions,
+    navigator: Navigator<'_>,
+) -> Trajectory {
+    drive_loop(world, waypoints, controller, options, Some(navigator))
+}
+
+fn drive_loop(
+    world: &World,
+    waypoints: &Waypoints,
+    controller: &WaypointController,
+    options: &ExecuteOptions,
+    mut navigator: Option<Navigator<'_>>,
+) -> Trajectory {
     let clock = Instant::now();
-    let mut physics = Physics::new(world, &options.physics);
+    let mut physics = Physics::new(world, &options.physics, options.seed);
     let expected_steps = (options.max_sim_seconds / options.physics.dt as f64).min(1e6) as usize;
     let mut samples = Vec::with_capacity(expected_steps.min(1 << 16));
-    let mut contacts = Vec::new();
+    let mut movers = Vec::with_capacity(if physics.has_movers() {
+        expected_steps.min(1 << 16)
+    } else {
+        0
+    });
+    let mut clearance: Option<f32> = None;
+    let mut contacts: Vec<ContactEvent> = Vec::new();
+    let mut waypoints = waypoints.clone();
     let mut segment = 0;
     let outcome = loop {
+        let mut guard = Guard::Go;
+        if let Some(nav) = &mut navigator {
+            let (repaired, now) = nav.tick(&physics, &waypoints, segment);
+            if let Some(repaired) = repaired {
+                waypoints = repaired;
+                segment = 0;
+            }
+            guard = now;
+        }
         let state = physics.rover_state();
-        let steering = controller.steer(&world.rover, waypoints, segment, &state);
+        let mut steering = controller.steer(&world.rover, &waypoints, segment, &state);
         segment = steering.segment;
+        match guard {
+            Guard::Go => {}
+            Guard::Slow => {
+                let f = navigator.as_ref().map_or(1.0, |n| n.slow_factor());
+                steering.wheels.left *= f;
+                steering.wheels.right *= f;
+            }
+            Guard::Stop => steering.wheels = super::WheelCommand::STOP,
+        }
+        if physics.has_movers() {
+            movers.push(physics.mover_poses().collect());
+            if let Some(c) = physics.mover_clearance() {
+                clearance = Some(clearance.map_or(c, |m| m.min(c)));
+            }
+        }
         samples.push(Sample {
             t: physics.time(),
             x: state.x,
@@ -139,11 +210,14 @@ pub fn execute(
         if steering.arrived {
             break Outcome::Reached;
         }
-        if options.stop_on_contact && !contacts.is_empty() {
+        if options.stop_on_contact && contacts.iter().any(|c| c.mover.is_none()) {
             break Outcome::Collided;
         }
         if physics.time() >= options.max_sim_seconds {
             break Outcome::Timeout;
+        }
+        if let Some(nav) = &mut navigator {
+            nav.account(physics.dt());
         }
         contacts.extend(physics.step(steering.wheels));
     };
@@ -153,6 +227,9 @@ pub fn execute(
         contacts,
         outcome,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        movers,
+        min_mover_clearance_m: clearance,
+        perception: navigator.map(|n| n.perception).unwrap_or_default(),
     }
 }
 
@@ -164,7 +241,12 @@ impl Trajectory {
 
     /// Contacts that began between the rover and an obstacle or wall.
     pub fn collisions(&self) -> usize {
-        self.contacts.len()
+        self.contacts.iter().filter(|c| c.mover.is_none()).count()
+    }
+
+    /// Contacts that began between the rover and a mover, whoever moved into whom.
+    pub fn mover_collisions(&self) -> usize {
+        self.contacts.iter().filter(|c| c.mover.is_some()).count()
     }
 
     /// Simulated seconds from start to end.
@@ -223,6 +305,7 @@ mod tests {
             start_heading: 0.0,
             rover: Default::default(),
             obstacles,
+            movers: vec![],
         }
     }
 

@@ -1,12 +1,22 @@
-//! Physics execution: the rapier2d world, the differential-drive rover, waypoints, the waypoint controller and the control loop that turns a planned path into a `Trajectory`.
+//! Physics execution: the rapier2d world, the differential-drive rover, the movers, the lidar,
+//! waypoints, the waypoint controller, and the control loop (blind, or closed through a
+//! `Navigator` that senses and repairs the plan) that turns a planned path into a `Trajectory`.
 pub use controller::{Steering, WaypointController};
-pub use execute::{ExecuteOptions, Outcome, Sample, Trajectory, execute};
+pub use execute::{ExecuteOptions, Outcome, Sample, Trajectory, execute, execute_closed_loop};
+pub use lidar::{Beam, Lidar, Scan};
+pub use movers::{MoverMotion, MoverPose, SweepHit};
+pub use navigator::{
+    AstarRepair, Guard, Navigator, NavigatorConfig, Perception, Repair, Replan, ReplanReason,
+};
 pub use physics::{ContactEvent, Physics, PhysicsConfig, arena_walls};
 pub use rover::{DiffDrive, RoverState, WheelCommand};
 pub use waypoints::Waypoints;
 
 mod controller;
 mod execute;
+mod lidar;
+mod movers;
+mod navigator;
 mod physics;
 mod rover;
 mod waypoints;

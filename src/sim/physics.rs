@@ -1,19 +1,24 @@
 //! The rapier2d world built from a `World`: fixed colliders with the obstacles' own parry
 //! shapes (not grid cells) and the arena's four walls, zero gravity (seen from above), a fixed
-//! step, and the rover. Owns stepping and turning rapier's collision events into contacts.
+//! step, the rover, and the movers as kinematic bodies that push the rover. Owns stepping,
+//! turning rapier's collision events into contacts, and the scene queries (lidar rays, the
+//! rover's clearance to the movers).
 
 use std::sync::mpsc::{Receiver, channel};
 
 use serde::{Deserialize, Serialize};
 
+use rapier2d::parry::query::{self, ShapeCastOptions};
+use rapier2d::parry::shape::Ball;
 use rapier2d::prelude::{
     ChannelEventCollector, ColliderBuilder, CollisionEvent, ContactForceEvent, PhysicsWorld,
-    SharedShape, SoftBodyTearEvent,
+    QueryFilter, Ray, RigidBodyBuilder, RigidBodyHandle, SharedShape, SoftBodyTearEvent,
 };
 use rapier2d::prelude::{Pose, Vector};
 
+use super::movers::{MoverMotion, MoverPose, SweepHit};
 use super::rover::{DiffDrive, RoverState, WheelCommand};
-use crate::world::World;
+use crate::world::{Mover, World};
 
 /// Physical constants of the execution, with their defaults in units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,8 +61,21 @@ pub struct ContactEvent {
     pub x: f32,
     /// Contact point, m.
     pub y: f32,
-    /// Index of the obstacle in `World::obstacles`, or `None` for an arena wall.
+    /// Index of the obstacle in `World::obstacles`, or `None` for an arena wall or a mover.
     pub obstacle: Option<usize>,
+    /// Index of the mover in `World::movers`, when the rover touched a mover.
+    pub mover: Option<usize>,
+}
+
+impl ContactEvent {
+    /// What was touched: `obstacle I`, `mover I` or `the arena wall`.
+    pub fn what(&self) -> String {
+        match (self.obstacle, self.mover) {
+            (Some(i), _) => format!("obstacle {i}"),
+            (None, Some(i)) => format!("mover {i}"),
+            (None, None) => "the arena wall".to_string(),
+        }
+    }
 }
 
 /// The four arena walls as parry shapes outside `[0, width] x [0, height]`, `thickness` thick,
@@ -77,6 +95,16 @@ pub fn arena_walls(world: &World, thickness: f32) -> [(Pose, SharedShape); 4] {
 
 /// Collider user data marking an arena wall; obstacles carry their index.
 const WALL: u128 = u128::MAX;
+/// Collider user data of a mover: this bit plus the mover's index.
+const MOVER: u128 = 1 << 64;
+
+/// A mover in the rapier world: its kinematic body, footprint and motion.
+struct MoverBody {
+    body: RigidBodyHandle,
+    shape: SharedShape,
+    motion: MoverMotion,
+    pose: MoverPose,
+}
 
 /// The simulated world: rapier's state, the rover, and the collision-event channel.
 ///
@@ -91,13 +119,15 @@ pub struct Physics {
     // Kept so the collector's other channels stay open; rapier sends nothing on them here.
     _forces: Receiver<ContactForceEvent>,
     _tears: Receiver<SoftBodyTearEvent>,
+    movers: Vec<MoverBody>,
     steps: u64,
     dt: f32,
 }
 
 impl Physics {
-    /// The physics world of a validated `World`, with the rover at rest at its start pose.
-    pub fn new(world: &World, config: &PhysicsConfig) -> Physics {
+    /// The physics world of a validated `World`, with the rover at rest at its start pose and
+    /// the movers where `seed` puts them (`seed` sets every mover's random part).
+    pub fn new(world: &World, config: &PhysicsConfig, seed: u64) -> Physics {
         let mut rapier = PhysicsWorld::new();
         rapier.gravity = Vector::ZERO;
         rapier.integration_parameters.dt = config.dt;
@@ -123,6 +153,12 @@ impl Physics {
             &mut rapier.bodies,
             &mut rapier.colliders,
         );
+        let movers = world
+            .movers
+            .iter()
+            .enumerate()
+            .map(|(index, mover)| spawn_mover(&mut rapier, mover, index, seed))
+            .collect();
         let (collision_tx, collisions) = channel();
         let (force_tx, forces) = channel();
         let (tear_tx, tears) = channel();
@@ -133,6 +169,7 @@ impl Physics {
             collisions,
             _forces: forces,
             _tears: tears,
+            movers,
             steps: 0,
             dt: config.dt,
         }
@@ -161,6 +198,7 @@ impl Physics {
     /// Advances one fixed step with the wheels commanded to `command`, and returns the
     /// contacts of the rover that began during it.
     pub fn step(&mut self, command: WheelCommand) -> Vec<ContactEvent> {
+        self.move_movers();
         self.rover.drive(command, &mut self.rapier.bodies, self.dt);
         self.rapier.step_with_events(&(), &self.events);
         self.steps += 1;
@@ -173,9 +211,10 @@ impl Physics {
                 let Some(collider) = self.rapier.colliders.get(other) else {
                     continue;
                 };
-                let obstacle = match collider.user_data {
-                    WALL => None,
-                    index => Some(index as usize),
+                let (obstacle, mover) = match collider.user_data {
+                    WALL => (None, None),
+                    data if data & MOVER != 0 => (None, Some((data & !MOVER) as usize)),
+                    index => (Some(index as usize), None),
                 };
                 let at = self.contact_point(a, b, other_is_first);
                 contacts.push(ContactEvent {
@@ -183,10 +222,85 @@ impl Physics {
                     x: at.x,
                     y: at.y,
                     obstacle,
+                    mover,
                 });
             }
         }
         contacts
+    }
+
+    /// Sets every mover's next pose (rapier moves kinematic bodies to it during the step, pushing
+    /// the rover out of the way).
+    fn move_movers(&mut self) {
+        let t = self.time();
+        let dt = self.dt;
+        let world = &self.rapier;
+        for mover in &mut self.movers {
+            let shape = &mover.shape;
+            let sweep = |pose: MoverPose, motion: Vector| {
+                let at = Pose::new(Vector::new(pose.x, pose.y), pose.heading);
+                let options = ShapeCastOptions {
+                    max_time_of_impact: 1.0,
+                    target_distance: 0.0,
+                    stop_at_penetration: false,
+                    compute_impact_geometry_on_penetration: true,
+                };
+                world
+                    .cast_shape(&at, motion, &**shape, options, QueryFilter::only_fixed())
+                    .map(|(_, hit)| SweepHit {
+                        fraction: hit.time_of_impact,
+                        normal: hit.normal1,
+                    })
+            };
+            mover.pose = mover.motion.advance(t, dt, sweep);
+        }
+        for mover in &self.movers {
+            let p = mover.pose;
+            self.rapier.bodies[mover.body]
+                .set_next_kinematic_position(Pose::new(Vector::new(p.x, p.y), p.heading));
+        }
+    }
+
+    /// Where every mover is, in `World::movers` order.
+    pub fn mover_poses(&self) -> impl Iterator<Item = MoverPose> + '_ {
+        self.movers.iter().map(|m| m.pose)
+    }
+
+    /// Whether the world has movers.
+    pub fn has_movers(&self) -> bool {
+        !self.movers.is_empty()
+    }
+
+    /// The smallest distance between the rover's footprint and a mover's, m (0 when touching),
+    /// or `None` without movers.
+    pub fn mover_clearance(&self) -> Option<f32> {
+        let state = self.rover_state();
+        let rover = Ball::new(self.rover.spec().radius);
+        let at = Pose::translation(state.x, state.y);
+        self.movers
+            .iter()
+            .map(|m| {
+                let pose = Pose::new(Vector::new(m.pose.x, m.pose.y), m.pose.heading);
+                query::distance(&at, &rover, &pose, &*m.shape).map_or(0.0, |d| d.distance)
+            })
+            .reduce(f32::min)
+    }
+
+    /// The distance along a ray to the first collider it meets within `max`, the rover's own
+    /// body excluded: what a lidar beam sees.
+    pub fn ray_to_anything(&self, origin: Vector, dir: Vector, max: f32) -> Option<f32> {
+        let filter = QueryFilter::default().exclude_rigid_body(self.rover.body());
+        self.rapier
+            .cast_ray(&Ray::new(origin, dir), max, true, filter)
+            .map(|(_, d)| d)
+    }
+
+    /// The distance along a ray to the first wall or static obstacle within `max`: what the
+    /// static map predicts a beam to see.
+    pub fn ray_to_static(&self, origin: Vector, dir: Vector, max: f32) -> Option<f32> {
+        self.rapier
+            .cast_ray(&Ray::new(origin, dir), max, true, QueryFilter::only_fixed())
+            .map(|(_, d)| d)
     }
 
     /// Where the pair touches, on the other collider's surface: its deepest contact point.
@@ -222,6 +336,28 @@ impl Physics {
     }
 }
 
+/// Adds a mover as a kinematic body with its footprint, at its first pose.
+fn spawn_mover(rapier: &mut PhysicsWorld, mover: &Mover, index: usize, seed: u64) -> MoverBody {
+    let motion = MoverMotion::new(mover, index, seed);
+    let pose = motion.pose();
+    let shape = mover.shape.shape();
+    let body = rapier.bodies.insert(
+        RigidBodyBuilder::kinematic_position_based()
+            .pose(Pose::new(Vector::new(pose.x, pose.y), pose.heading)),
+    );
+    rapier.colliders.insert_with_parent(
+        ColliderBuilder::new(shape.clone()).user_data(MOVER | index as u128),
+        body,
+        &mut rapier.bodies,
+    );
+    MoverBody {
+        body,
+        shape,
+        motion,
+        pose,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -240,12 +376,13 @@ mod tests {
                 center: (5.0, 5.0),
                 radius: 0.5,
             }],
+            movers: vec![],
         }
     }
 
     #[test]
     fn builds_obstacles_walls_and_rover() {
-        let physics = Physics::new(&open_world(), &PhysicsConfig::default());
+        let physics = Physics::new(&open_world(), &PhysicsConfig::default(), 0);
         // One obstacle, four walls, the rover.
         assert_eq!(physics.rapier.colliders.len(), 6);
         assert_eq!(physics.rapier.bodies.len(), 1);
@@ -259,7 +396,7 @@ mod tests {
     fn driving_into_a_wall_raises_a_wall_contact() {
         let mut world = open_world();
         world.start = (9.0, 3.0);
-        let mut physics = Physics::new(&world, &PhysicsConfig::default());
+        let mut physics = Physics::new(&world, &PhysicsConfig::default(), 0);
         let full = WheelCommand {
             left: 1.5,
             right: 1.5,

@@ -218,6 +218,7 @@ mod tests {
             start_heading: 0.0,
             rover: Default::default(),
             obstacles,
+            movers: vec![],
         }
     }
 

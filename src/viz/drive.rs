@@ -134,13 +134,15 @@ pub fn log_drive(
     }
     for c in &trajectory.contacts {
         rec.set_duration_secs(SIM_TIME, c.t);
-        let what = c
-            .obstacle
-            .map_or("the arena wall".to_string(), |i| format!("obstacle {i}"));
         rec.log(
             "rover/events",
-            &TextLog::new(format!("collision with {what} at ({:.2}, {:.2})", c.x, c.y))
-                .with_level(TextLogLevel::WARN),
+            &TextLog::new(format!(
+                "collision with {} at ({:.2}, {:.2})",
+                c.what(),
+                c.x,
+                c.y
+            ))
+            .with_level(TextLogLevel::WARN),
         )?;
     }
     if let Some(last) = samples.last() {

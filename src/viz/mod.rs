@@ -5,6 +5,7 @@
 //! logged is plain data from the other modules (a `Task`, a `QMap`, a `Trajectory`).
 pub use blueprint::{blueprint, sweep_blueprint};
 pub use drive::{log_drive, log_plan};
+pub use dynamic::log_dynamic;
 pub use recording::{LogTarget, Recording};
 pub use scene::log_scene;
 pub use sweep::log_sweep_curve;
@@ -12,6 +13,7 @@ pub use training::{log_convergence, log_episode, log_optimum, log_q_map, log_tra
 
 mod blueprint;
 mod drive;
+mod dynamic;
 mod frame;
 mod recording;
 mod scene;

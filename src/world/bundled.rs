@@ -7,6 +7,13 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("tiny.ron", include_str!("../../worlds/tiny.ron")),
     ("orchard.ron", include_str!("../../worlds/orchard.ron")),
     ("quarry.ron", include_str!("../../worlds/quarry.ron")),
+    ("crossing.ron", include_str!("../../worlds/crossing.ron")),
+    ("corridor.ron", include_str!("../../worlds/corridor.ron")),
+    ("farmyard.ron", include_str!("../../worlds/farmyard.ron")),
+    (
+        "complex-dynamic.ron",
+        include_str!("../../worlds/complex-dynamic.ron"),
+    ),
 ];
 
 /// The RON text of a bundled world, by file name with or without `.ron`.

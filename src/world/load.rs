@@ -4,18 +4,24 @@
 
 use std::path::{Path, PathBuf};
 
-use rapier2d::parry::math::Pose;
-use rapier2d::parry::query;
-use rapier2d::parry::shape::Ball;
+use rapier2d::parry::math::{Pose, Vector};
+use rapier2d::parry::query::{self, ShapeCastOptions};
+use rapier2d::parry::shape::{Ball, Shape};
 
 use super::shape::MAX_POLYGON_POINTS;
-use super::{Obstacle, World, bundled};
+use super::{Behaviour, Mover, Obstacle, World, bundled};
 use crate::error::{WorldError, WorldProblem};
 
 /// The largest world file read (a world of the largest grid and many obstacles is far smaller).
 pub const MAX_WORLD_FILE_BYTES: u64 = 16 << 20;
 /// The most obstacles a world may have (rasterising is linear in cells x obstacles).
 pub const MAX_OBSTACLES: usize = 10_000;
+/// The most movers a world may have (each is a body stepped and measured every physics step).
+pub const MAX_MOVERS: usize = 256;
+/// The most points of a patrol path.
+const MAX_PATROL_POINTS: usize = 1024;
+/// The most lidar beams per scan.
+const MAX_LIDAR_BEAMS: u32 = 4096;
 
 impl World {
     /// Reads, parses and validates a world file.
@@ -72,7 +78,10 @@ impl World {
             path: PathBuf::from(origin),
             problem,
         };
-        let world: World = ron::from_str(text).map_err(|e| {
+        // `start: (x, y)` of a mover is an optional field written without `Some(...)`.
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let world: World = options.from_str(text).map_err(|e| {
             fail(WorldProblem::Syntax {
                 line: e.position.line,
                 col: e.position.col,
@@ -139,6 +148,216 @@ impl World {
                 width,
                 height,
             });
+        }
+        self.check_lidar()?;
+        if self.movers.len() > MAX_MOVERS {
+            return Err(WorldProblem::BadMover {
+                index: MAX_MOVERS,
+                reason: format!(
+                    "{} movers, more than the limit of {MAX_MOVERS}",
+                    self.movers.len()
+                ),
+            });
+        }
+        for (index, mover) in self.movers.iter().enumerate() {
+            self.check_mover(mover)
+                .map_err(|reason| WorldProblem::BadMover { index, reason })?;
+        }
+        Ok(())
+    }
+
+    /// What a world allows but a user would want to hear about: movers faster than the
+    /// rover can drive.
+    pub fn warnings(&self) -> Vec<String> {
+        let top = self.rover.max_wheel_speed;
+        self.movers
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.speed() > top)
+            .map(|(i, m)| {
+                format!(
+                    "movers[{i}] moves at {:.2} m/s, faster than the rover's top speed of {top:.2} m/s: it can run the rover down",
+                    m.speed()
+                )
+            })
+            .collect()
+    }
+
+    fn check_lidar(&self) -> Result<(), WorldProblem> {
+        let lidar = &self.rover.lidar;
+        let bad = |field, reason: String| Err(WorldProblem::BadLidar { field, reason });
+        if !(1..=MAX_LIDAR_BEAMS).contains(&lidar.beams) {
+            return bad(
+                "beams",
+                format!(
+                    "must be between 1 and {MAX_LIDAR_BEAMS}, got {}",
+                    lidar.beams
+                ),
+            );
+        }
+        let tau = std::f32::consts::TAU;
+        if !(lidar.fov.is_finite() && lidar.fov > 0.0 && lidar.fov <= tau + 1e-4) {
+            return bad(
+                "fov",
+                format!("must be in (0, 2 pi] radians, got {}", lidar.fov),
+            );
+        }
+        for (field, value) in [("range", lidar.range), ("rate_hz", lidar.rate_hz)] {
+            if !(value.is_finite() && value > 0.0) {
+                return bad(field, format!("must be a positive number, got {value}"));
+            }
+        }
+        if !(lidar.noise_std.is_finite() && lidar.noise_std >= 0.0) {
+            return bad(
+                "noise_std",
+                format!("must be zero or positive, got {}", lidar.noise_std),
+            );
+        }
+        Ok(())
+    }
+
+    /// One mover's numbers, path and start: finite, positive speeds and sizes, a patrol of
+    /// at least two distinct points inside the arena whose footprint never crosses a static
+    /// obstacle or the rover's start, a start (Bounce, Wander) with its footprint inside the
+    /// arena, clear of every obstacle and of the rover.
+    fn check_mover(&self, mover: &Mover) -> Result<(), String> {
+        let finite = |field: &str, v: f32| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{field} must be a finite number, got {v}"))
+            }
+        };
+        let positive = |field: &str, v: f32| {
+            finite(field, v)?;
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{field} must be positive, got {v}"))
+            }
+        };
+        match mover.shape {
+            super::MoverShape::Circle { radius } => positive("shape.radius", radius)?,
+            super::MoverShape::Box { half_extents } => {
+                positive("shape.half_extents.0", half_extents.0)?;
+                positive("shape.half_extents.1", half_extents.1)?;
+            }
+        }
+        if let Some((x, y)) = mover.start {
+            finite("start.0", x)?;
+            finite("start.1", y)?;
+        }
+        let (width, height) = self.size;
+        let inside = |(x, y): (f32, f32)| (0.0..=width).contains(&x) && (0.0..=height).contains(&y);
+        match &mover.behaviour {
+            Behaviour::Patrol { points, speed, .. } => {
+                positive("behaviour.speed", *speed)?;
+                if mover.start.is_some() {
+                    return Err("a Patrol starts on its path: remove `start`".into());
+                }
+                if points.len() < 2 {
+                    return Err(format!(
+                        "a Patrol needs at least 2 points, got {}",
+                        points.len()
+                    ));
+                }
+                if points.len() > MAX_PATROL_POINTS {
+                    return Err(format!(
+                        "a Patrol has at most {MAX_PATROL_POINTS} points, got {}",
+                        points.len()
+                    ));
+                }
+                for (j, p) in points.iter().enumerate() {
+                    finite(&format!("behaviour.points[{j}].0"), p.0)?;
+                    finite(&format!("behaviour.points[{j}].1"), p.1)?;
+                    if !inside(*p) {
+                        return Err(format!(
+                            "patrol point {j} ({}, {}) lies outside the {width} x {height} m arena",
+                            p.0, p.1
+                        ));
+                    }
+                }
+                for (j, w) in points.windows(2).enumerate() {
+                    if (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1) < 1e-4 {
+                        return Err(format!(
+                            "patrol points {j} and {} are the same point",
+                            j + 1
+                        ));
+                    }
+                }
+            }
+            Behaviour::Bounce { velocity } => {
+                finite("behaviour.velocity.0", velocity.0)?;
+                finite("behaviour.velocity.1", velocity.1)?;
+                if velocity.0.hypot(velocity.1) <= 0.0 {
+                    return Err("a Bounce needs a non-zero velocity".into());
+                }
+            }
+            Behaviour::Wander { speed, turn_every } => {
+                positive("behaviour.speed", *speed)?;
+                positive("behaviour.turn_every", *turn_every)?;
+            }
+        }
+        let shape = mover.shape.shape();
+        let rover = Ball::new(self.rover.radius);
+        let rover_at = Pose::translation(self.start.0, self.start.1);
+        match (&mover.behaviour, mover.start) {
+            (Behaviour::Patrol { points, cycle, .. }, _) => {
+                let mut legs: Vec<((f32, f32), (f32, f32))> =
+                    points.windows(2).map(|w| (w[0], w[1])).collect();
+                if *cycle == super::Cycle::Loop
+                    && let (Some(first), Some(last)) = (points.first(), points.last())
+                {
+                    legs.push((*last, *first));
+                }
+                for (a, b) in legs {
+                    let heading = (b.1 - a.1).atan2(b.0 - a.0);
+                    let from = Mover::pose_at(a.0, a.1, heading);
+                    let motion = Vector::new(b.0 - a.0, b.1 - a.1);
+                    if sweep_hits(&from, motion, &*shape, &rover_at, &rover) {
+                        return Err(format!(
+                            "its patrol from ({}, {}) to ({}, {}) passes over the rover's start",
+                            a.0, a.1, b.0, b.1
+                        ));
+                    }
+                    for (k, obstacle) in self.obstacles.iter().enumerate() {
+                        let (pose, obstacle_shape) = obstacle.shape();
+                        if sweep_hits(&from, motion, &*shape, &pose, &*obstacle_shape) {
+                            return Err(format!(
+                                "its patrol from ({}, {}) to ({}, {}) runs into obstacle {k}",
+                                a.0, a.1, b.0, b.1
+                            ));
+                        }
+                    }
+                }
+            }
+            (_, None) => {
+                return Err("a Bounce or Wander mover needs `start: (x, y)`".into());
+            }
+            (behaviour, Some((x, y))) => {
+                let r = mover.shape.bounding_radius();
+                if x - r < 0.0 || y - r < 0.0 || x + r > width || y + r > height {
+                    return Err(format!(
+                        "its footprint at start ({x}, {y}) crosses the arena's edge"
+                    ));
+                }
+                let heading = match behaviour {
+                    Behaviour::Bounce { velocity } => velocity.1.atan2(velocity.0),
+                    _ => 0.0,
+                };
+                let at = Mover::pose_at(x, y, heading);
+                if overlaps(&at, &*shape, &rover_at, &rover) {
+                    return Err(format!(
+                        "it starts at ({x}, {y}) on top of the rover's start"
+                    ));
+                }
+                for (k, obstacle) in self.obstacles.iter().enumerate() {
+                    let (pose, obstacle_shape) = obstacle.shape();
+                    if overlaps(&at, &*shape, &pose, &*obstacle_shape) {
+                        return Err(format!("it starts at ({x}, {y}) inside obstacle {k}"));
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -248,6 +467,29 @@ impl World {
         }
         Ok(())
     }
+}
+
+/// Whether two placed shapes overlap (a failed query counts as overlapping).
+fn overlaps(pose1: &Pose, shape1: &dyn Shape, pose2: &Pose, shape2: &dyn Shape) -> bool {
+    query::intersection_test(pose1, shape1, pose2, shape2).map_or(true, |t| t.intersecting)
+}
+
+/// Whether `shape1` moved from `from` by `motion` touches the fixed `shape2` on the way.
+fn sweep_hits(
+    from: &Pose,
+    motion: Vector,
+    shape1: &dyn Shape,
+    pose2: &Pose,
+    shape2: &dyn Shape,
+) -> bool {
+    let options = ShapeCastOptions {
+        max_time_of_impact: 1.0,
+        target_distance: 0.0,
+        stop_at_penetration: true,
+        compute_impact_geometry_on_penetration: false,
+    };
+    query::cast_shapes(from, motion, shape1, pose2, Vector::ZERO, shape2, options)
+        .map_or(true, |hit| hit.is_some())
 }
 
 /// A polygon is accepted when it has at least three distinct vertices, turns the same way at

@@ -4,7 +4,7 @@
 use rapier2d::parry::math::{Pose, Vector};
 use rapier2d::parry::shape::{ConvexPolygon, SharedShape};
 
-use super::Obstacle;
+use super::{Mover, MoverShape, Obstacle};
 
 /// Most vertices a polygon obstacle may have (parry's convex polygon tests are linear in them).
 pub const MAX_POLYGON_POINTS: usize = 1024;
@@ -66,6 +66,32 @@ impl Obstacle {
                 Ok((Pose::identity(), shape))
             }
         }
+    }
+}
+
+impl MoverShape {
+    /// The footprint as a parry shape in the mover's own frame (x along its motion).
+    pub fn shape(&self) -> SharedShape {
+        match *self {
+            MoverShape::Circle { radius } => SharedShape::ball(radius),
+            MoverShape::Box { half_extents } => SharedShape::cuboid(half_extents.0, half_extents.1),
+        }
+    }
+
+    /// The radius of the smallest disc about the centre that holds the footprint, m.
+    pub fn bounding_radius(&self) -> f32 {
+        match *self {
+            MoverShape::Circle { radius } => radius,
+            MoverShape::Box { half_extents } => half_extents.0.hypot(half_extents.1),
+        }
+    }
+}
+
+impl Mover {
+    /// Where a mover's footprint is when its centre is at `(x, y)` moving along `heading`
+    /// (a disc's heading changes nothing).
+    pub fn pose_at(x: f32, y: f32, heading: f32) -> Pose {
+        Pose::new(Vector::new(x, y), heading)
     }
 }
 

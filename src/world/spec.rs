@@ -26,6 +26,9 @@ pub struct World {
     /// Static obstacles.
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// Moving obstacles (kinematic bodies in the physics world; the grid ignores them).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub movers: Vec<Mover>,
 }
 
 /// Whether `name` can be one plain path component (a run folder, a log file): not empty, not
@@ -65,6 +68,149 @@ pub struct RoverSpec {
     pub max_wheel_speed: f32,
     /// Wheel rim acceleration limit in m/s^2.
     pub max_wheel_accel: f32,
+    /// The 2D lidar on the rover's axle centre.
+    pub lidar: LidarSpec,
+}
+
+/// A planar scanning lidar: `beams` rays spread evenly over `fov` around the heading.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LidarSpec {
+    /// Rays per scan.
+    pub beams: u32,
+    /// Field of view in radians, centred on the heading (2 pi: all around).
+    pub fov: f32,
+    /// Largest range in metres; a ray that hits nothing closer is a miss.
+    pub range: f32,
+    /// Scans per simulated second.
+    pub rate_hz: f32,
+    /// Standard deviation of the Gaussian range noise in metres.
+    pub noise_std: f32,
+}
+
+impl Default for LidarSpec {
+    fn default() -> Self {
+        Self {
+            beams: 90,
+            fov: std::f32::consts::TAU,
+            range: 6.0,
+            rate_hz: 10.0,
+            noise_std: 0.02,
+        }
+    }
+}
+
+/// A moving obstacle: its footprint, where it starts and how it moves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mover {
+    /// The footprint.
+    pub shape: MoverShape,
+    /// Where it starts, m: required for `Bounce` and `Wander`; a `Patrol` starts on its path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<(f32, f32)>,
+    /// How it moves.
+    pub behaviour: Behaviour,
+}
+
+/// A mover's footprint.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum MoverShape {
+    /// A disc.
+    Circle {
+        /// Radius, m.
+        radius: f32,
+    },
+    /// A rectangle whose x axis faces the direction of motion.
+    Box {
+        /// Half length (along the motion) and half width, m.
+        half_extents: (f32, f32),
+    },
+}
+
+/// How a mover moves. Speeds in m/s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Behaviour {
+    /// Along the polyline through `points` at `speed`, back and forth or round.
+    Patrol {
+        /// At least two points, m.
+        points: Vec<(f32, f32)>,
+        /// Speed along the path, m/s.
+        speed: f32,
+        /// What happens at the last point.
+        #[serde(default)]
+        cycle: Cycle,
+    },
+    /// Straight lines at a constant velocity, reflected by walls and static obstacles.
+    Bounce {
+        /// Initial velocity, m/s.
+        velocity: (f32, f32),
+    },
+    /// A new random heading every `turn_every` seconds at `speed`, reflected like `Bounce`.
+    Wander {
+        /// Speed, m/s.
+        speed: f32,
+        /// Seconds between heading changes.
+        turn_every: f32,
+    },
+}
+
+/// How a patrol goes on at the end of its path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Cycle {
+    /// Turn back along the path.
+    #[default]
+    PingPong,
+    /// Go on from the last point straight to the first.
+    Loop,
+}
+
+impl Mover {
+    /// One line saying what the mover is and does.
+    pub fn describe(&self) -> String {
+        let shape = match self.shape {
+            MoverShape::Circle { radius } => format!("circle r {radius} m"),
+            MoverShape::Box { half_extents } => {
+                format!("box {} x {} m", 2.0 * half_extents.0, 2.0 * half_extents.1)
+            }
+        };
+        let what = match &self.behaviour {
+            Behaviour::Patrol {
+                points,
+                speed,
+                cycle,
+            } => format!(
+                "patrols {} points at {speed} m/s ({})",
+                points.len(),
+                match cycle {
+                    Cycle::PingPong => "back and forth",
+                    Cycle::Loop => "round",
+                }
+            ),
+            Behaviour::Bounce { velocity } => format!(
+                "bounces at {:.2} m/s from ({}, {})",
+                velocity.0.hypot(velocity.1),
+                self.start.unwrap_or_default().0,
+                self.start.unwrap_or_default().1
+            ),
+            Behaviour::Wander { speed, turn_every } => format!(
+                "wanders at {speed} m/s, turning every {turn_every} s, from ({}, {})",
+                self.start.unwrap_or_default().0,
+                self.start.unwrap_or_default().1
+            ),
+        };
+        format!("{shape}, {what}")
+    }
+
+    /// The mover's speed, m/s.
+    pub fn speed(&self) -> f32 {
+        match &self.behaviour {
+            Behaviour::Patrol { speed, .. } | Behaviour::Wander { speed, .. } => *speed,
+            Behaviour::Bounce { velocity } => velocity.0.hypot(velocity.1),
+        }
+    }
 }
 
 impl Default for RoverSpec {
@@ -76,6 +222,7 @@ impl Default for RoverSpec {
             mass: 20.0,
             max_wheel_speed: 1.5,
             max_wheel_accel: 3.0,
+            lidar: LidarSpec::default(),
         }
     }
 }

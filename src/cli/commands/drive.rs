@@ -1,19 +1,25 @@
-//! `rover-sim drive`: a planned path (A*, or a saved policy's) driven in rapier2d, with the
-//! execution report as text or JSON.
+//! `rover-sim drive`: a planned path (A*, or a saved policy's) driven in rapier2d, blind or
+//! closed-loop, with the execution report as text or JSON and, with `--save`, the drive's
+//! Rerun log.
 
 use std::io::Write;
 
 use anyhow::{Result, bail};
 
-use crate::cli::config::load_policy;
+use crate::cli::config::{load_policy, resolve_world};
 use crate::cli::{DriveArgs, DrivePlanner};
-use crate::grid::Task;
-use crate::plan::{drive as drive_path, plan_path};
+use crate::plan::{DriveSettings, drive_with, plan_path};
 use crate::report::{PlannerReport, Report};
+use crate::viz::{self, LogTarget, Recording};
 
 /// Drives the path of `--planner` on `--world` and prints the report.
 pub fn drive(args: &DriveArgs) -> Result<()> {
-    let (world, task) = Task::resolve(&args.world)?;
+    let (world, task) = resolve_world(&args.world)?;
+    if let Some(path) = &args.save
+        && path.is_dir()
+    {
+        bail!("--save {}: is a folder, expected FILE.rrd", path.display());
+    }
     let policy = match (args.planner, &args.policy) {
         (None | Some(DrivePlanner::Policy), Some(path)) => Some(load_policy(path, &task)?),
         (Some(DrivePlanner::Policy), None) => bail!("--planner policy needs --policy FILE"),
@@ -23,12 +29,39 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         (None | Some(DrivePlanner::Astar), None) => None,
     };
     let (path, plan_seconds) = plan_path(&task, policy.as_ref());
-    let driven = drive_path(&world, &task, &path.cells, args.smooth);
+    let settings = DriveSettings {
+        smooth: args.smooth,
+        replan: args.replan,
+        seed: args.seed,
+        ..DriveSettings::default()
+    };
+    let driven = drive_with(&world, &task, &path.cells, &settings, policy.as_ref());
     let mut report = Report::new(&world.name, &task);
-    report.planner = Some(match &policy {
-        Some(policy) => PlannerReport::loaded(policy, &path, 0, plan_seconds)?,
+    let planner = match &policy {
+        Some(policy) => PlannerReport::loaded(policy, &path, args.seed, plan_seconds)?,
         None => PlannerReport::astar(&task, plan_seconds),
-    });
+    };
+    if let Some(file) = &args.save {
+        let names = vec![planner.algo.clone()];
+        let recording = Recording::open(
+            &LogTarget::Save(file.clone()),
+            &world.name,
+            viz::blueprint(&names, viz::SIM_TIME),
+        )?;
+        let rec = recording.stream();
+        viz::log_scene(rec, &world, &task)?;
+        viz::log_plan(
+            rec,
+            &task.grid,
+            &planner.algo,
+            &path.cells,
+            &driven.waypoints,
+        )?;
+        viz::log_drive(rec, &world, &driven.trajectory)?;
+        viz::log_dynamic(rec, &world, &task.grid, &driven.trajectory, &path.cells)?;
+        report.rrd = recording.finish()?.map(|p| p.display().to_string());
+    }
+    report.planner = Some(planner);
     let execution = driven.report()?;
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -52,11 +85,59 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     )?;
     writeln!(out, "outcome         {}", e.outcome)?;
     writeln!(out, "collisions      {}", e.collisions)?;
-    for c in &trajectory.contacts {
-        let what = c
-            .obstacle
-            .map_or("arena wall".to_string(), |i| format!("obstacle {i}"));
-        writeln!(out, "  at {:7.2} s   ({:.2}, {:.2}) {what}", c.t, c.x, c.y)?;
+    for c in trajectory.contacts.iter().filter(|c| c.mover.is_none()) {
+        writeln!(
+            out,
+            "  at {:7.2} s   ({:.2}, {:.2}) {}",
+            c.t,
+            c.x,
+            c.y,
+            c.what()
+        )?;
+    }
+    if let Some(clearance) = e.min_mover_clearance_m {
+        writeln!(out, "mover contacts  {}", e.mover_collisions)?;
+        for c in trajectory.contacts.iter().filter(|c| c.mover.is_some()) {
+            writeln!(
+                out,
+                "  at {:7.2} s   ({:.2}, {:.2}) {}",
+                c.t,
+                c.x,
+                c.y,
+                c.what()
+            )?;
+        }
+        writeln!(out, "closest mover   {clearance:.3} m")?;
+    }
+    if args.replan {
+        let by: Vec<String> = e
+            .planner_repairs
+            .iter()
+            .map(|(planner, n)| format!("{n} by {planner}"))
+            .collect();
+        writeln!(
+            out,
+            "replans         {}{}",
+            e.replans,
+            if by.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", by.join(", "))
+            }
+        )?;
+        writeln!(out, "stopped         {:.2} s", e.stopped_seconds)?;
+        if let Some(policy) = &policy
+            && !policy.config().encoding.sees_grid()
+        {
+            writeln!(
+                out,
+                "note            a {} policy's input cannot show observed cells; A* made the repairs",
+                policy.config().algo
+            )?;
+        }
+    }
+    if let Some(rrd) = &report.rrd {
+        writeln!(out, "log             {rrd} (open it with `rerun {rrd}`)")?;
     }
     writeln!(out, "distance        {:.2} m", e.distance_m)?;
     writeln!(

@@ -5,12 +5,12 @@ use std::io::Write;
 use anyhow::Result;
 
 use crate::cli::GridArgs;
-use crate::grid::Task;
+use crate::cli::config::resolve_world;
 use crate::report::Report;
 
 /// Prints the grid of `--world`.
 pub fn grid(args: &GridArgs) -> Result<()> {
-    let (world, task) = Task::resolve(&args.world)?;
+    let (world, task) = resolve_world(&args.world)?;
     let report = Report::new(&world.name, &task);
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -44,5 +44,15 @@ pub fn grid(args: &GridArgs) -> Result<()> {
         "shortest path   {} moves (A*, shown as *)",
         report.shortest_path
     )?;
+    if !world.movers.is_empty() {
+        writeln!(
+            out,
+            "movers          {} (not in the grid; they move in the physics world)",
+            world.movers.len()
+        )?;
+        for (i, mover) in world.movers.iter().enumerate() {
+            writeln!(out, "  {i:<3} {}", mover.describe())?;
+        }
+    }
     Ok(())
 }

@@ -15,7 +15,7 @@ use crate::cli::RunArgs;
 use crate::cli::config::{MainJob, PlannerSource};
 use crate::cli::progress::{TrainingProgress, interrupted};
 use crate::error::Interrupted;
-use crate::plan::{drive, plan_path};
+use crate::plan::{DriveSettings, drive_with, plan_path};
 use crate::report::{PlannerReport, Report};
 use crate::rl::{EpisodeRecord, Learner, LearnerConfig, QMap, Trained, train_until};
 use crate::rundir::RunDir;
@@ -88,6 +88,7 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
     viz::log_scene(rec, world, task)?;
 
     let mut report = Report::new(&world.name, task);
+    let mut driven_policy = None;
     let (planner, planners, was_interrupted) = match &config.planners {
         PlannerSource::Train(configs) => {
             let trained = train_all(rec, config, configs)?;
@@ -103,6 +104,7 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
                     )?;
                 }
             }
+            driven_policy = trained.first().map(|(t, _)| t.outcome.policy.clone());
             let planners: Vec<PlannerReport> = trained.into_iter().map(|(_, p)| p).collect();
             let first = planners.first().cloned().context("no planner trained")?;
             (first, planners, interrupted_now)
@@ -125,7 +127,17 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
             planner.algo, planner.path_length
         );
     }
-    let driven = drive(world, task, &planner.path, config.smooth);
+    let settings = DriveSettings {
+        smooth: config.smooth,
+        replan: config.replan,
+        seed: config.seed,
+        ..DriveSettings::default()
+    };
+    let policy = match &config.planners {
+        PlannerSource::Policy(policy) => Some(&**policy),
+        PlannerSource::Train(_) => driven_policy.as_ref(),
+    };
+    let driven = drive_with(world, task, &planner.path, &settings, policy);
     viz::log_plan(
         rec,
         &task.grid,
@@ -134,6 +146,7 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
         &driven.waypoints,
     )?;
     viz::log_drive(rec, world, &driven.trajectory)?;
+    viz::log_dynamic(rec, world, &task.grid, &driven.trajectory, &planner.path)?;
     report.execution = Some(driven.report()?);
     report.planner = Some(planner);
     let saved = recording.finish()?;
@@ -257,6 +270,13 @@ fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
             "drive      {}, {} collisions, {:.1} s simulated, {:.2} m, max cross-track {:.3} m",
             e.outcome, e.collisions, e.sim_seconds, e.distance_m, e.max_cross_track_m
         )?;
+        if let Some(clearance) = e.min_mover_clearance_m {
+            writeln!(
+                out,
+                "movers     {} mover collisions, closest {clearance:.2} m, {} replans, stopped {:.1} s",
+                e.mover_collisions, e.replans, e.stopped_seconds
+            )?;
+        }
     }
     if let Some(path) = &r.rrd {
         writeln!(out, "log        {path} (open it with `rerun {path}`)")?;
