@@ -56,8 +56,10 @@ pub struct DriveSettings {
     pub navigator: NavigatorConfig,
 }
 
-/// Repairs with a policy's greedy rollout where its input shows the observed cells and the
-/// rollout reaches the goal; with A* otherwise (a one-hot policy cannot see them).
+/// Proposes repairs by a policy's greedy rollout where its input shows the observed cells
+/// and the rollout reaches the goal; the navigator takes a proposal that meets no predicted
+/// mover, and repairs with space-time A* otherwise (always, for a one-hot policy, which
+/// cannot see the observed cells).
 pub struct PolicyRepair<'a> {
     policy: &'a Policy,
 }
@@ -76,26 +78,25 @@ impl<'a> PolicyRepair<'a> {
 }
 
 impl Repair for PolicyRepair<'_> {
-    fn repair(
+    fn propose(
         &mut self,
         grid: &OccupancyGrid,
         from: Cell,
         goal: Cell,
     ) -> Option<(Vec<Cell>, String)> {
-        let shortest = shortest_path(grid, from, goal)?;
-        if self.policy_repairs() {
-            let task = Task {
-                grid: grid.clone(),
-                start: from,
-                goal,
-                shortest: shortest.clone(),
-            };
-            let path = self.policy.greedy_on(&task);
-            if path.reached_goal {
-                return Some((path.cells, self.policy.config().algo.clone()));
-            }
+        if !self.policy_repairs() {
+            return None;
         }
-        Some((shortest, "astar".to_string()))
+        let shortest = shortest_path(grid, from, goal)?;
+        let task = Task {
+            grid: grid.clone(),
+            start: from,
+            goal,
+            shortest,
+        };
+        let path = self.policy.greedy_on(&task);
+        path.reached_goal
+            .then(|| (path.cells, self.policy.config().algo.clone()))
     }
 }
 
@@ -148,6 +149,7 @@ pub fn drive_with(
             task.goal,
             repair,
             settings.navigator,
+            controller.cruise_speed,
             settings.seed,
         );
         execute_closed_loop(world, &waypoints, &controller, &options, navigator)

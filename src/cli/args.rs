@@ -266,6 +266,10 @@ pub struct DriveArgs {
     /// Also write the scene and the drive (movers, scans, repairs) to FILE.rrd.
     #[arg(long, value_name = "FILE.rrd")]
     pub save: Option<PathBuf>,
+    /// Override a closed-loop setting, as KEY=JSON (repeatable), e.g. `--nav horizon_steps=10`
+    /// (docs/dynamic-worlds.md lists them).
+    #[arg(long = "nav", value_name = "KEY=JSON")]
+    pub nav: Vec<String>,
     /// Print the JSON report (docs/report.md) with its `execution` part instead of the text.
     #[arg(long)]
     pub json: bool,

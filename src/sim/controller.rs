@@ -42,6 +42,17 @@ pub struct WaypointController {
     pub corner_tolerance: f32,
     /// Distance to the last waypoint that counts as arrived, m.
     pub goal_tolerance: f32,
+    /// Drive backward toward a carrot more than `reverse_above` behind the heading instead of
+    /// turning round first (the closed loop sets it while getting out of a mover's way).
+    #[serde(default)]
+    pub allow_reverse: bool,
+    /// Heading error beyond which a reversing controller backs up, rad.
+    #[serde(default = "default_reverse_above")]
+    pub reverse_above: f32,
+}
+
+fn default_reverse_above() -> f32 {
+    2.0
 }
 
 impl Default for WaypointController {
@@ -56,6 +67,8 @@ impl Default for WaypointController {
             braking_fraction: 0.5,
             corner_tolerance: 0.02,
             goal_tolerance: 0.05,
+            allow_reverse: false,
+            reverse_above: default_reverse_above(),
         }
     }
 }
@@ -126,7 +139,12 @@ impl WaypointController {
             None => b,
         };
         let to_carrot = carrot - pos;
-        let heading_error = wrap(to_carrot.y.atan2(to_carrot.x) - state.heading);
+        let mut heading_error = wrap(to_carrot.y.atan2(to_carrot.x) - state.heading);
+        // Backing up: steer the rear toward the carrot and drive with negative speed.
+        let backward = self.allow_reverse && heading_error.abs() > self.reverse_above;
+        if backward {
+            heading_error = wrap(heading_error - std::f32::consts::PI);
+        }
 
         // Speed: brake so as to reach the segment end at the speed its corner allows.
         let cruise = self.cruise_speed.min(rover.max_wheel_speed);
@@ -153,6 +171,9 @@ impl WaypointController {
         // Keep both wheels within their speed limit, giving up forward speed before turning.
         let spin = 0.5 * omega.abs() * rover.wheel_base;
         v = v.min((rover.max_wheel_speed - spin).max(0.0));
+        if backward {
+            v = -v;
+        }
         Steering {
             wheels: WheelCommand::from_twist(v, omega, rover.wheel_base),
             segment: seg,

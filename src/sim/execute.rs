@@ -178,7 +178,13 @@ fn drive_loop(
             guard = now;
         }
         let state = physics.rover_state();
-        let mut steering = controller.steer(&world.rover, &waypoints, segment, &state);
+        // Getting out of a mover's way, the rover may back up rather than turn round.
+        let escaping = navigator.as_ref().is_some_and(|n| !n.heading_for_goal());
+        let steer_with = WaypointController {
+            allow_reverse: controller.allow_reverse || escaping,
+            ..*controller
+        };
+        let mut steering = steer_with.steer(&world.rover, &waypoints, segment, &state);
         segment = steering.segment;
         match guard {
             Guard::Go => {}
@@ -208,7 +214,11 @@ fn drive_loop(
             segment,
         });
         if steering.arrived {
-            break Outcome::Reached;
+            match &navigator {
+                // At the end of an escape: stand and wait for the next repair.
+                Some(nav) if !nav.heading_for_goal() => steering.wheels = super::WheelCommand::STOP,
+                _ => break Outcome::Reached,
+            }
         }
         if options.stop_on_contact && contacts.iter().any(|c| c.mover.is_none()) {
             break Outcome::Collided;

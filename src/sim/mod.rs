@@ -19,4 +19,5 @@ mod movers;
 mod navigator;
 mod physics;
 mod rover;
+mod spacetime;
 mod waypoints;

@@ -1,11 +1,14 @@
-//! The closed loop of a rover that senses: a `Navigator` scans with the lidar, keeps a local
-//! picture of what the static map does not explain (dynamic cells, grown by the rover's
-//! radius and margin and forgotten after `memory_s`; each cluster of dynamic returns is
-//! tracked from scan to scan and the cells it will sweep within `predict_s` at its measured
-//! velocity are marked too), slows or stops when a dynamic return lies ahead within a safety
-//! distance, and repairs the plan from the rover's cell when the path ahead is blocked or
-//! every `replan_every_s`. Which planner repairs is a [`Repair`]:
-//! A* here, a learned policy in `plan`.
+//! The closed loop of a rover that senses. A `Navigator` scans with the lidar and keeps a
+//! local picture of what the static map does not explain: the cells near each dynamic return
+//! (grown by the rover's radius and margin, forgotten after `memory_s`), and tracks (clusters
+//! of returns followed from scan to scan, with a measured velocity) whose cells are predicted
+//! step by step over a horizon. The plan is repaired by space-time A* (`spacetime`) from the
+//! rover's cell whenever the plan would meet a predicted cell, and every `replan_every_s`; a
+//! repair may wait in place, which stops the rover. A policy whose input shows the observed
+//! cells may propose the repair first ([`Repair`]); it is taken when it meets no predicted
+//! cell. A guard stops or slows the rover for a dynamic return right ahead, and when no
+//! repair exists within the horizon the rover gets out of the way of whatever is coming at
+//! it.
 
 use serde::{Deserialize, Serialize};
 
@@ -13,22 +16,35 @@ use rapier2d::prelude::Vector;
 
 use super::lidar::{Lidar, Scan};
 use super::physics::Physics;
+use super::spacetime::{self, Occupancy};
 use super::waypoints::Waypoints;
-use crate::grid::{Cell, OccupancyGrid, shortest_path};
+use crate::grid::{Cell, OccupancyGrid};
 use crate::world::World;
 
 /// The closed loop's settings, with the reasons for their defaults.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NavigatorConfig {
-    /// Seconds a dynamic cell stays blocked after its last return. One second is ten scans
-    /// at the default rate: a mover at 0.8 m/s has left a 1 m cell by then.
+    /// Seconds a dynamic return keeps its cells marked. One second is ten scans at the
+    /// default rate: a mover at 0.8 m/s has left a 1 m cell by then.
     pub memory_s: f32,
+    /// Marked cells count as occupied for this many steps of the plan (their object's motion
+    /// unknown); a track's cells are predicted instead.
+    pub marked_steps: usize,
     /// A return is dynamic when it is this much shorter than the static map predicts, m; three
     /// noise standard deviations are added to it.
     pub dynamic_tolerance: f32,
-    /// The plan is repaired when a dynamic cell lies on its next this many cells.
-    pub lookahead_cells: usize,
+    /// Dynamic returns of neighbouring beams closer than this are one object, m.
+    pub cluster_gap: f32,
+    /// Steps of the plan over which tracks are predicted (one step is one move). Eight moves
+    /// of 1 m cells is 8-10 s: what a 6 m lidar sees of a mover at 0.8 m/s.
+    pub horizon_steps: usize,
+    /// A move takes the cell's length over the controller's cruise speed, times this (turns
+    /// and braking).
+    pub move_time_factor: f32,
+    /// A tracked object occupies a cell at step k when its predicted footprint touches the
+    /// cell at any time within this many steps of k (slack for timing errors both ways).
+    pub time_slack_steps: f32,
     /// The plan is also repaired this often, s, so it returns to the shortest way once the
     /// movers have gone.
     pub replan_every_s: f32,
@@ -40,31 +56,49 @@ pub struct NavigatorConfig {
     pub slow_factor: f32,
     /// "Ahead" is within this angle of the direction to the next waypoint, rad.
     pub ahead_half_angle: f32,
-    /// Dynamic returns closer than this to each other are one object, m.
-    pub cluster_gap: f32,
-    /// The cells a tracked object will sweep in this many seconds at its measured velocity
-    /// are marked as well, s (0: mark only where it is).
-    pub predict_s: f32,
-    /// A repair longer than the static shortest path from the rover's cell by more than this
-    /// many moves is not taken while the rover's own cell is clear: it waits for the way to
-    /// open instead of going far round a mover that will soon have passed.
-    pub max_detour_moves: usize,
+    /// The rate the rover turns in place at, for the plan's timing, rad/s (the waypoint
+    /// controller's `max_turn_rate`).
+    pub turn_rate: f32,
+    /// A track's velocity is its displacement over this many scans (at most 8): one scan's
+    /// centre jitters by centimetres as the visible face changes.
+    pub velocity_scans: usize,
+    /// Added to a track's spread for its footprint, m (its returns lie on its near face).
+    pub track_margin: f32,
+    /// Predict a track back the way it came as well as ahead (a patrol turns round at its
+    /// ends), so the rover never trails a mover down a lane.
+    pub predict_both_ways: bool,
+    /// Getting out of the way is not held up by the guard.
+    pub escape_ignores_guard: bool,
+    /// A periodic repair replaces a plan that still works only when it is at least this many
+    /// steps shorter.
+    pub switch_margin_steps: usize,
+    /// When no repair exists, a cell counts as out of the way when no track's straight run
+    /// passes within this distance of its centre within `horizon_steps`, m.
+    pub threat_distance: f32,
 }
 
 impl Default for NavigatorConfig {
     fn default() -> Self {
         Self {
             memory_s: 1.0,
+            marked_steps: 2,
             dynamic_tolerance: 0.15,
-            lookahead_cells: 6,
+            cluster_gap: 0.6,
+            horizon_steps: 16,
+            move_time_factor: 1.2,
+            time_slack_steps: 1.0,
             replan_every_s: 2.0,
             stop_distance: 0.5,
             slow_distance: 1.5,
             slow_factor: 0.5,
             ahead_half_angle: 0.8,
-            cluster_gap: 0.6,
-            predict_s: 2.0,
-            max_detour_moves: 10,
+            turn_rate: 2.0,
+            velocity_scans: 8,
+            track_margin: 0.3,
+            predict_both_ways: true,
+            escape_ignores_guard: true,
+            switch_margin_steps: 2,
+            threat_distance: 1.0,
         }
     }
 }
@@ -77,8 +111,7 @@ pub enum Guard {
     Go,
     /// A dynamic return ahead: drive at `slow_factor`.
     Slow,
-    /// A dynamic return close ahead, no path, or waiting rather than going far round: stand
-    /// still.
+    /// A dynamic return close ahead, or the plan waits here: stand still.
     Stop,
 }
 
@@ -86,10 +119,13 @@ pub enum Guard {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ReplanReason {
-    /// A dynamic cell on the path ahead.
+    /// The plan would have met a predicted or marked cell.
     Blocked,
     /// The periodic repair found a different path.
     Periodic,
+    /// No repair within the horizon: out of the way of something coming at the rover, to
+    /// the nearest cell its straight run does not pass (planner `escape`).
+    Escape,
 }
 
 /// One repair of the plan that changed it.
@@ -99,19 +135,19 @@ pub struct Replan {
     pub t: f64,
     /// The cell planned from (the rover's).
     pub from: Cell,
-    /// The new cell path, `from` first.
+    /// The new cell path, `from` first; a wait repeats a cell.
     pub cells: Vec<Cell>,
-    /// Which planner made it (`astar`, or a policy's algorithm name).
+    /// Which planner made it (`astar`, a policy's algorithm name, or `escape`).
     pub planner: String,
     /// Why.
     pub reason: ReplanReason,
 }
 
-/// A planner that can repair a path on a grid with observed cells blocked.
+/// A planner that may propose a repair before space-time A* makes one.
 pub trait Repair {
-    /// A cell path from `from` to `goal` on `grid`, and the name of the planner that made it;
-    /// `None` when there is none.
-    fn repair(
+    /// A cell path from `from` to `goal` on `grid` (the static grid with the cells observed
+    /// now blocked) and the planner's name, or `None` to leave the repair to A*.
+    fn propose(
         &mut self,
         grid: &OccupancyGrid,
         from: Cell,
@@ -119,18 +155,13 @@ pub trait Repair {
     ) -> Option<(Vec<Cell>, String)>;
 }
 
-/// Repairs with A* on the grid as given.
+/// Leaves every repair to space-time A*.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AstarRepair;
 
 impl Repair for AstarRepair {
-    fn repair(
-        &mut self,
-        grid: &OccupancyGrid,
-        from: Cell,
-        goal: Cell,
-    ) -> Option<(Vec<Cell>, String)> {
-        shortest_path(grid, from, goal).map(|cells| (cells, "astar".to_string()))
+    fn propose(&mut self, _: &OccupancyGrid, _: Cell, _: Cell) -> Option<(Vec<Cell>, String)> {
+        None
     }
 }
 
@@ -139,7 +170,7 @@ impl Repair for AstarRepair {
 pub struct Perception {
     /// Every scan.
     pub scans: Vec<Scan>,
-    /// After each scan: its time and the dynamic cells then blocked.
+    /// After each scan: its time and the cells then marked near dynamic returns.
     pub observed: Vec<(f64, Vec<Cell>)>,
     /// Every repair that changed the plan.
     pub replans: Vec<Replan>,
@@ -149,13 +180,21 @@ pub struct Perception {
     pub stopped_seconds: f64,
 }
 
+/// The most scans a track's velocity is measured over (`velocity_scans`).
+const VELOCITY_BASELINE: usize = 8;
+
 /// A cluster of dynamic returns followed from scan to scan.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Track {
     /// Mean of the cluster's returns, m.
     centre: Vector,
-    /// Measured velocity (smoothed), m/s.
+    /// Largest distance of a return from the centre over the track's life, m (an object's
+    /// size does not change; what shows of it does).
+    spread: f32,
+    /// Velocity over the last `VELOCITY_BASELINE` scans, m/s.
     velocity: Vector,
+    /// The centres of the last scans, oldest first, with their times.
+    history: [(f64, Vector); VELOCITY_BASELINE],
     /// Time of the scan that last saw it, s.
     seen: f64,
     /// Scans that saw it.
@@ -170,18 +209,26 @@ pub struct Navigator<'a> {
     goal: Cell,
     goal_point: Vector,
     repair: &'a mut dyn Repair,
+    /// Static moves to the goal from every cell.
+    distance: Vec<u32>,
     grow: f32,
     rover_radius: f32,
     tolerance: f32,
-    /// When each cell last returned a dynamic hit (`-inf`: never).
+    /// Seconds per move of the plan.
+    step_s: f32,
+    /// When each cell last had a dynamic return near it (`-inf`: never).
     seen: Vec<f64>,
+    /// The cells being followed (waits removed).
     plan: Vec<Cell>,
     /// Index in `plan` of the rover's cell when last found.
     progress: usize,
     dynamic_points: Vec<Vector>,
     tracks: Vec<Track>,
-    no_path: bool,
+    occupancy: Occupancy,
+    /// The plan waits in the rover's cell.
     waiting: bool,
+    /// Driving out of the way (the waypoints end short of the goal).
+    escaping: bool,
     next_scan: f64,
     next_replan: f64,
     guard: Guard,
@@ -190,8 +237,10 @@ pub struct Navigator<'a> {
 }
 
 impl<'a> Navigator<'a> {
-    /// A navigator on the static `grid` of `world`, following `plan` to `goal` and repairing
-    /// with `repair`; the lidar's noise is seeded with `seed`.
+    /// A navigator on the static `grid` of `world`, following `plan` to `goal` at
+    /// `cruise_speed` (m/s), repairs proposed by `repair`; the lidar's noise is seeded with
+    /// `seed`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         world: &World,
         grid: &'a OccupancyGrid,
@@ -199,9 +248,13 @@ impl<'a> Navigator<'a> {
         goal: Cell,
         repair: &'a mut dyn Repair,
         config: NavigatorConfig,
+        cruise_speed: f32,
         seed: u64,
     ) -> Navigator<'a> {
         let lidar = Lidar::new(world.rover.lidar, seed);
+        let (w, h) = grid.cell_size();
+        let speed = cruise_speed.min(world.rover.max_wheel_speed).max(1e-3);
+        let n = grid.cols() * grid.rows();
         Navigator {
             config,
             tolerance: config.dynamic_tolerance + 3.0 * world.rover.lidar.noise_std,
@@ -210,20 +263,33 @@ impl<'a> Navigator<'a> {
             goal,
             goal_point: Vector::new(world.goal.0, world.goal.1),
             repair,
+            distance: spacetime::distances_to(grid, goal),
             grow: world.rover.radius + world.rover.margin,
             rover_radius: world.rover.radius,
-            seen: vec![f64::NEG_INFINITY; grid.cols() * grid.rows()],
+            step_s: w.max(h) / speed * config.move_time_factor,
+            seen: vec![f64::NEG_INFINITY; n],
             plan: plan.to_vec(),
             progress: 0,
             dynamic_points: Vec::new(),
             tracks: Vec::new(),
-            no_path: false,
+            occupancy: Occupancy::new(n, config.horizon_steps),
             waiting: false,
+            escaping: false,
             next_scan: 0.0,
             next_replan: config.replan_every_s as f64,
             guard: Guard::Go,
             perception: Perception::default(),
         }
+    }
+
+    /// The speed factor of `Guard::Slow`.
+    pub fn slow_factor(&self) -> f32 {
+        self.config.slow_factor
+    }
+
+    /// Whether the waypoints being followed end at the goal (not while escaping).
+    pub fn heading_for_goal(&self) -> bool {
+        !self.escaping
     }
 
     /// One control tick before the physics step: scan when one is due, update the picture,
@@ -236,44 +302,49 @@ impl<'a> Navigator<'a> {
     ) -> (Option<Waypoints>, Guard) {
         let t = physics.time();
         let state = physics.rover_state();
+        let position = state.position();
         let here = self.grid.cell_at(state.x, state.y);
-        let mut new_waypoints = None;
+        self.follow(here);
+        let mut repaired = None;
+        let mut due = false;
         if t + 1e-9 >= self.next_scan {
             self.next_scan += self.lidar.period();
             let scan = self.lidar.scan(physics);
             self.observe(physics, &scan);
             self.perception.scans.push(scan);
-            let active = self.active_cells(t);
-            self.perception.observed.push((t, active));
-            if self.no_path || self.waiting || self.blocked_ahead(here, t) {
-                new_waypoints = self.replan(t, here, state.position(), ReplanReason::Blocked);
-            }
+            self.perception.observed.push((t, self.marked_cells(t)));
+            self.predict(t);
+            due = self.waiting || self.escaping || self.plan_conflicts();
         }
-        if t + 1e-9 >= self.next_replan {
+        let periodic = t + 1e-9 >= self.next_replan;
+        if periodic {
             self.next_replan += self.config.replan_every_s as f64;
-            if new_waypoints.is_none() {
-                new_waypoints = self.replan(t, here, state.position(), ReplanReason::Periodic);
-            }
         }
-        let toward = match &new_waypoints {
+        if due || periodic {
+            let reason = if due {
+                ReplanReason::Blocked
+            } else {
+                ReplanReason::Periodic
+            };
+            repaired = self.replan(t, here, position, state.heading, reason);
+        }
+        let toward = match &repaired {
             Some(w) => w.points().get(1).copied(),
             None => waypoints.points().get(segment + 1).copied(),
         };
-        let guard = if self.no_path || self.waiting {
+        // Getting out of the way is never held up by what it gets out of the way of.
+        let guard = if self.waiting {
             Guard::Stop
+        } else if self.escaping && self.config.escape_ignores_guard {
+            Guard::Go
         } else {
-            self.guard_for(state.position(), toward)
+            self.guard_for(position, toward)
         };
         if guard != self.guard {
             self.guard = guard;
             self.perception.guard.push((t, guard));
         }
-        (new_waypoints, guard)
-    }
-
-    /// The speed factor of `Guard::Slow`.
-    pub fn slow_factor(&self) -> f32 {
-        self.config.slow_factor
+        (repaired, guard)
     }
 
     /// Adds the step's time to the stopped total when the guard holds the rover.
@@ -283,7 +354,37 @@ impl<'a> Navigator<'a> {
         }
     }
 
-    /// Marks the cells near every return the static map does not explain.
+    /// Moves `progress` to the rover's cell on the plan.
+    fn follow(&mut self, here: Cell) {
+        if let Some(k) = self.plan[self.progress..].iter().position(|c| *c == here) {
+            self.progress += k;
+        } else if let Some(k) = self.plan.iter().position(|c| *c == here) {
+            self.progress = k;
+        }
+    }
+
+    /// Whole steps the rover spends turning in place from `heading` toward the move from
+    /// `here` to `next` (the controller turns at up to 2 rad/s; a quarter step is absorbed).
+    fn turn_steps(&self, here: Cell, next: Cell, heading: f32) -> usize {
+        let dx = f32::from(next.col) - f32::from(here.col);
+        let dy = f32::from(next.row) - f32::from(here.row);
+        let mut turn = (dy.atan2(dx) - heading).abs() % std::f32::consts::TAU;
+        if turn > std::f32::consts::PI {
+            turn = std::f32::consts::TAU - turn;
+        }
+        let seconds = turn / self.config.turn_rate;
+        (seconds / self.step_s - 0.25).ceil().max(0.0) as usize
+    }
+
+    /// How far off a cell's centre the rover may be while in it, for marking: a fifth of the
+    /// cell's shorter side.
+    fn slack_m(&self) -> f32 {
+        let (w, h) = self.grid.cell_size();
+        0.2 * w.min(h)
+    }
+
+    /// Finds the returns the static map does not explain, marks the cells near them and
+    /// updates the tracks.
     fn observe(&mut self, physics: &Physics, scan: &Scan) {
         self.dynamic_points.clear();
         let range = self.lidar.spec().range;
@@ -296,78 +397,62 @@ impl<'a> Navigator<'a> {
                 self.dynamic_points.push(scan.point(beam));
             }
         }
+        // A cell is marked when the rover at its centre, or passing a fifth of a cell off it
+        // toward the return, would come within its radius and margin of the return.
+        let reach = self.grow + self.slack_m();
         for i in 0..self.dynamic_points.len() {
-            self.mark_near(self.dynamic_points[i], scan.t);
+            let p = self.dynamic_points[i];
+            self.for_cells_near(p, reach, |navigator, index| navigator.seen[index] = scan.t);
         }
         self.track(scan.t);
-        // Where each moving track will be within `predict_s`, every quarter of a cell.
-        let (w, h) = self.grid.cell_size();
-        let spacing = 0.25 * w.min(h);
-        for k in 0..self.tracks.len() {
-            let track = self.tracks[k];
-            if track.seen < scan.t || track.hits < 2 {
-                continue;
-            }
-            let reach = track.velocity.length() * self.config.predict_s;
-            let steps = (reach / spacing).ceil() as usize;
-            for j in 1..=steps {
-                let tau = self.config.predict_s * j as f32 / steps as f32;
-                self.mark_near(track.centre + track.velocity * tau, scan.t);
-            }
-        }
     }
 
-    /// Marks every cell whose square lies closer than the rover's radius and margin to `p`.
-    fn mark_near(&mut self, p: Vector, t: f64) {
-        let (w, h) = self.grid.cell_size();
-        let (c0, r0) = self.cell_index_clamped(p.x - self.grow, p.y - self.grow);
-        let (c1, r1) = self.cell_index_clamped(p.x + self.grow, p.y + self.grow);
-        for row in r0..=r1 {
-            for col in c0..=c1 {
-                // Distance from p to the cell's square.
-                let (x0, y0) = (col as f32 * w, row as f32 * h);
-                let dx = (x0 - p.x).max(p.x - (x0 + w)).max(0.0);
-                let dy = (y0 - p.y).max(p.y - (y0 + h)).max(0.0);
-                if dx.hypot(dy) < self.grow {
-                    self.seen[row * self.grid.cols() + col] = t;
+    /// Calls `f` with the index of every cell whose centre lies closer than `reach` to `p`.
+    fn for_cells_near(&mut self, p: Vector, reach: f32, mut f: impl FnMut(&mut Self, usize)) {
+        let low = self.grid.cell_at(p.x - reach, p.y - reach);
+        let high = self.grid.cell_at(p.x + reach, p.y + reach);
+        for row in low.row..=high.row {
+            for col in low.col..=high.col {
+                let cell = Cell::new(col, row);
+                let (x, y) = self.grid.cell_center(cell);
+                if (x - p.x).hypot(y - p.y) < reach {
+                    f(self, self.grid.index(cell));
                 }
             }
         }
     }
 
     /// Groups this scan's dynamic returns into clusters (returns of neighbouring beams closer
-    /// than `cluster_gap`) and matches each to the nearest track of the last scans, updating
-    /// its velocity; tracks unseen for `memory_s` are dropped.
+    /// than `cluster_gap`) and matches each to the nearest recent track, updating its
+    /// velocity; tracks unseen for `memory_s` are dropped.
     fn track(&mut self, t: f64) {
         let gap = self.config.cluster_gap;
-        let mut clusters: Vec<(Vector, u32)> = Vec::new();
-        let mut last: Option<Vector> = None;
+        let mut clusters: Vec<Vec<Vector>> = Vec::new();
         for &p in &self.dynamic_points {
-            match (last, clusters.last_mut()) {
-                (Some(q), Some((sum, n))) if q.distance(p) < gap => {
-                    *sum += p;
-                    *n += 1;
-                }
-                _ => clusters.push((p, 1)),
+            match clusters.last_mut() {
+                Some(c) if c.last().is_some_and(|q| q.distance(p) < gap) => c.push(p),
+                _ => clusters.push(vec![p]),
             }
-            last = Some(p);
         }
         // The scan is a circle: its last cluster may continue its first.
         if clusters.len() > 1
             && let (Some(first), Some(end)) =
                 (self.dynamic_points.first(), self.dynamic_points.last())
             && first.distance(*end) < gap
+            && let Some(tail) = clusters.pop()
         {
-            let (sum, n) = clusters.pop().unwrap_or((Vector::ZERO, 0));
-            clusters[0].0 += sum;
-            clusters[0].1 += n;
+            clusters[0].extend(tail);
         }
         let memory = self.config.memory_s as f64;
         self.tracks.retain(|tr| t - tr.seen <= memory);
         let before = self.tracks.clone();
         let mut taken = vec![false; before.len()];
-        for (sum, n) in clusters {
-            let centre = sum / n as f32;
+        for points in clusters {
+            let centre = points.iter().fold(Vector::ZERO, |a, p| a + *p) / points.len() as f32;
+            let spread = points
+                .iter()
+                .map(|p| p.distance(centre))
+                .fold(0.0, f32::max);
             let nearest = before
                 .iter()
                 .enumerate()
@@ -380,23 +465,29 @@ impl<'a> Navigator<'a> {
             match nearest {
                 Some((i, tr)) => {
                     taken[i] = true;
-                    let dt = (t - tr.seen).max(1e-3) as f32;
-                    let measured = (centre - tr.centre) / dt;
-                    let velocity = if tr.hits < 2 {
-                        measured
-                    } else {
-                        tr.velocity * 0.5 + measured * 0.5
-                    };
+                    // Oldest kept centre: the baseline's start (fewer scans while young).
+                    let kept = (tr.hits as usize)
+                        .min(self.config.velocity_scans)
+                        .clamp(1, VELOCITY_BASELINE);
+                    let (t_then, then) = tr.history[VELOCITY_BASELINE - kept];
+                    let velocity = (centre - then) / ((t - t_then).max(1e-3) as f32);
+                    let mut history = tr.history;
+                    history.rotate_left(1);
+                    history[VELOCITY_BASELINE - 1] = (t, centre);
                     self.tracks[i] = Track {
                         centre,
+                        spread,
                         velocity,
+                        history,
                         seen: t,
                         hits: tr.hits + 1,
                     };
                 }
                 None => self.tracks.push(Track {
                     centre,
+                    spread,
                     velocity: Vector::ZERO,
+                    history: [(t, centre); VELOCITY_BASELINE],
                     seen: t,
                     hits: 1,
                 }),
@@ -404,13 +495,62 @@ impl<'a> Navigator<'a> {
         }
     }
 
-    fn cell_index_clamped(&self, x: f32, y: f32) -> (usize, usize) {
-        let c = self.grid.cell_at(x, y);
-        (c.col as usize, c.row as usize)
+    /// Rebuilds the occupancy over the horizon: marked cells for `marked_steps`, and each
+    /// track's footprint (its spread, at least a small mover's radius, grown by the rover's
+    /// radius and margin) along its straight run both ways (ahead, and back the way it came,
+    /// since a patrol turns round at its ends: the rover never trails a mover down a lane),
+    /// over each step's window of `time_slack_steps` either side.
+    fn predict(&mut self, t: f64) {
+        let n = self.seen.len();
+        let horizon = self.config.horizon_steps;
+        self.occupancy = Occupancy::new(n, horizon);
+        let memory = self.config.memory_s as f64;
+        for i in 0..n {
+            if t - self.seen[i] <= memory {
+                for step in 1..=self.config.marked_steps.min(horizon) {
+                    self.occupancy.mark(step, i);
+                }
+            }
+        }
+        let (w, h) = self.grid.cell_size();
+        let spacing = 0.25 * w.min(h);
+        let slack = self.config.time_slack_steps * self.step_s;
+        let tracks: Vec<Track> = self
+            .tracks
+            .iter()
+            .copied()
+            .filter(|tr| tr.hits >= 2 && t - tr.seen <= self.lidar.period() + 1e-6)
+            .collect();
+        let signs: &[f32] = if self.config.predict_both_ways {
+            &[1.0, -1.0]
+        } else {
+            &[1.0]
+        };
+        for track in tracks {
+            // The returns lie on the near face, so the object reaches a little further than
+            // their spread; it occupies the cells whose centre the rover could not hold.
+            let reach = track.spread.max(0.2) + self.config.track_margin + self.grow;
+            let speed = track.velocity.length();
+            for &sign in signs {
+                let velocity = track.velocity * sign;
+                for step in 1..=horizon {
+                    let t0 = (step as f32 * self.step_s - slack).max(0.0);
+                    let t1 = step as f32 * self.step_s + slack;
+                    let samples = ((speed * (t1 - t0)) / spacing).ceil() as usize + 1;
+                    for j in 0..=samples {
+                        let tau = t0 + (t1 - t0) * j as f32 / samples as f32;
+                        let p = track.centre + velocity * tau;
+                        self.for_cells_near(p, reach, |navigator, index| {
+                            navigator.occupancy.mark(step, index)
+                        });
+                    }
+                }
+            }
+        }
     }
 
-    /// The dynamic cells seen within the memory.
-    fn active_cells(&self, t: f64) -> Vec<Cell> {
+    /// The cells marked near recent dynamic returns.
+    fn marked_cells(&self, t: f64) -> Vec<Cell> {
         let memory = self.config.memory_s as f64;
         self.seen
             .iter()
@@ -420,53 +560,78 @@ impl<'a> Navigator<'a> {
             .collect()
     }
 
-    fn is_observed(&self, cell: Cell, t: f64) -> bool {
-        t - self.seen[self.grid.index(cell)] <= self.config.memory_s as f64
+    /// Whether the plan, one cell per step from the rover's, meets an occupied cell.
+    fn plan_conflicts(&self) -> bool {
+        self.conflicts(&self.plan[self.progress.min(self.plan.len() - 1)..])
     }
 
-    /// Whether a dynamic cell lies on the next `lookahead_cells` of the plan.
-    fn blocked_ahead(&mut self, here: Cell, t: f64) -> bool {
-        if let Some(k) = self.plan[self.progress..].iter().position(|c| *c == here) {
-            self.progress += k;
-        } else if let Some(k) = self.plan.iter().position(|c| *c == here) {
-            self.progress = k;
-        }
-        let ahead = self.plan.iter().skip(self.progress + 1);
-        ahead
-            .take(self.config.lookahead_cells)
-            .any(|c| self.is_observed(*c, t))
+    /// Whether `cells` (the first the rover's, then one per step) meets an occupied cell.
+    fn conflicts(&self, cells: &[Cell]) -> bool {
+        let horizon = self.config.horizon_steps;
+        (1..=horizon).any(|step| {
+            let cell = cells[step.min(cells.len() - 1)];
+            self.occupancy.at(step, self.grid.index(cell))
+        })
     }
 
-    /// Plans from the rover's cell on the static grid with the observed cells blocked (the
-    /// rover's own cell stays free); returns new waypoints when the path changed.
+    /// Repairs the plan from the rover's cell: the proposal of the [`Repair`] if it meets no
+    /// occupied cell, otherwise space-time A*; when neither exists, out of the way of what is
+    /// coming. Returns new waypoints when the path changed.
     fn replan(
         &mut self,
         t: f64,
         here: Cell,
         position: Vector,
+        heading: f32,
         reason: ReplanReason,
     ) -> Option<Waypoints> {
-        let mut grid = self.grid.clone();
-        for cell in self.active_cells(t) {
-            if cell != here {
-                grid.set_blocked(cell, true);
+        let mut snapshot = self.grid.clone();
+        for i in 0..self.seen.len() {
+            if self.occupancy.at(1, i) {
+                snapshot.set_blocked(self.grid.cell_of_index(i), true);
             }
         }
-        grid.set_blocked(here, false);
-        let Some((cells, planner)) = self.repair.repair(&grid, here, self.goal) else {
-            self.no_path = true;
-            return None;
+        snapshot.set_blocked(here, false);
+        let proposal = self
+            .repair
+            .propose(&snapshot, here, self.goal)
+            .filter(|(cells, _)| !self.conflicts(cells));
+        let turn_steps = |next: Cell| self.turn_steps(here, next, heading);
+        let timed = proposal.or_else(|| {
+            spacetime::plan(
+                self.grid,
+                &self.distance,
+                &self.occupancy,
+                here,
+                self.goal,
+                turn_steps,
+            )
+            .map(|cells| (cells, "astar".to_string()))
+        });
+        let Some((timed, planner)) = timed else {
+            return self.escape(t, here, position);
         };
-        self.no_path = false;
-        // Wait rather than go far round, unless a mover is coming at the rover's own cell.
-        let unblocked = shortest_path(self.grid, here, self.goal).map_or(usize::MAX, |p| p.len());
-        self.waiting = cells.len() > unblocked.saturating_add(self.config.max_detour_moves)
-            && !self.is_observed(here, t);
-        if self.waiting {
-            return None;
-        }
+        self.escaping = false;
+        // A plan that stays in the rover's cell longer than turning toward its first move
+        // takes holds the rover where it is.
+        let stay = timed.iter().take_while(|c| **c == here).count() - 1;
+        self.waiting = match timed.get(stay + 1) {
+            Some(next) => stay > self.turn_steps(here, *next, heading),
+            None => false,
+        };
+        let mut cells = timed.clone();
+        cells.dedup();
         let remaining = &self.plan[self.progress.min(self.plan.len())..];
         if cells == remaining {
+            return None;
+        }
+        // A periodic repair of a plan that still works is taken only when it is clearly
+        // shorter: equally good plans would otherwise take turns with every scan.
+        if reason == ReplanReason::Periodic
+            && !self.waiting
+            && !self.plan_conflicts()
+            && timed.len() + self.config.switch_margin_steps >= remaining.len()
+        {
             return None;
         }
         self.plan = cells.clone();
@@ -474,19 +639,152 @@ impl<'a> Navigator<'a> {
         self.perception.replans.push(Replan {
             t,
             from: here,
-            cells: cells.clone(),
+            cells: timed,
             planner,
             reason,
         });
-        let centres = cells.iter().map(|c| {
-            let (x, y) = self.grid.cell_center(*c);
-            Vector::new(x, y)
-        });
         Some(Waypoints::from_points(
             std::iter::once(position)
-                .chain(centres)
+                .chain(self.centres_after_here(&cells, position))
                 .chain([self.goal_point]),
         ))
+    }
+
+    /// Drives to the nearest cell (breadth-first over the static grid's free cells not
+    /// occupied now) whose centre no track's straight run passes within the horizon, and
+    /// stops there.
+    fn escape(&mut self, t: f64, here: Cell, position: Vector) -> Option<Waypoints> {
+        let grid = self.grid;
+        // Keep going for the cell chosen before while it is still out of the way.
+        if self.escaping
+            && let Some(&target) = self.plan.last()
+            && target != here
+        {
+            let (x, y) = grid.cell_center(target);
+            if !self.threatened(Vector::new(x, y), t) && !self.occupancy.at(1, grid.index(target))
+            {
+                return None;
+            }
+        }
+        let n = grid.cols() * grid.rows();
+        let start = grid.index(here);
+        // First never through what is predicted there next step; failing that, only never
+        // through a tracked object itself.
+        let mut found = None;
+        for strict in [true, false] {
+            let mut came_from = vec![usize::MAX; n];
+            came_from[start] = start;
+            let mut queue = std::collections::VecDeque::from([here]);
+            while let Some(cell) = queue.pop_front() {
+                let (x, y) = grid.cell_center(cell);
+                if !self.threatened(Vector::new(x, y), t) {
+                    found = Some((cell, came_from));
+                    break;
+                }
+                for next in grid.free_neighbours(cell) {
+                    let j = grid.index(next);
+                    let passable = if strict {
+                        !self.occupancy.at(1, j)
+                    } else {
+                        let (x, y) = grid.cell_center(next);
+                        !self.inside_track(Vector::new(x, y), t)
+                    };
+                    if came_from[j] == usize::MAX && passable {
+                        came_from[j] = grid.index(cell);
+                        queue.push_back(next);
+                    }
+                }
+            }
+            if found.is_some() {
+                break;
+            }
+        }
+        let Some((target, came_from)) = found else {
+            // Nowhere to go: leave it to the guard.
+            self.waiting = false;
+            self.escaping = false;
+            return None;
+        };
+        self.waiting = target == here;
+        if self.waiting {
+            return None;
+        }
+        let mut cells = vec![target];
+        let mut at = grid.index(target);
+        while at != start {
+            at = came_from[at];
+            cells.push(grid.cell_of_index(at));
+        }
+        cells.reverse();
+        self.escaping = true;
+        self.plan = cells.clone();
+        self.progress = 0;
+        self.perception.replans.push(Replan {
+            t,
+            from: here,
+            cells: cells.clone(),
+            planner: "escape".to_string(),
+            reason: ReplanReason::Escape,
+        });
+        Some(Waypoints::from_points(
+            std::iter::once(position).chain(self.centres_after_here(&cells, position)),
+        ))
+    }
+
+    /// The waypoints of a repaired path's cells from the rover's `position`: straight for the
+    /// next cell's centre when the rover's disc stays inside its own and the next cell all the
+    /// way (it is close enough to the line joining their centres), otherwise through its own
+    /// cell's centre first, the way the grid's clearance was computed for.
+    fn centres_after_here(&self, cells: &[Cell], position: Vector) -> Vec<Vector> {
+        let centre = |c: &Cell| {
+            let (x, y) = self.grid.cell_center(*c);
+            Vector::new(x, y)
+        };
+        let (w, h) = self.grid.cell_size();
+        let direct = match cells {
+            [here, next, ..] => {
+                let (a, b) = (centre(here), centre(next));
+                // Off the line through both centres, across the move.
+                let across = if a.x == b.x {
+                    (position.x - a.x).abs() + self.rover_radius <= 0.5 * w
+                } else {
+                    (position.y - a.y).abs() + self.rover_radius <= 0.5 * h
+                };
+                // Not behind its own cell's centre (the segment would cross back over it).
+                across && (b - a).dot(position - a) >= 0.0
+            }
+            _ => false,
+        };
+        let skip = usize::from(direct);
+        cells[skip..].iter().map(centre).collect()
+    }
+
+    /// Whether `position` lies within a current track's footprint grown by the rover's radius
+    /// and margin.
+    fn inside_track(&self, position: Vector, t: f64) -> bool {
+        self.tracks
+            .iter()
+            .filter(|tr| t - tr.seen <= self.lidar.period() + 1e-6)
+            .any(|tr| tr.centre.distance(position) < tr.spread.max(0.2) + 0.1 + self.grow)
+    }
+
+    /// Whether a current track's straight run passes within `threat_distance` of `position`
+    /// within the horizon.
+    fn threatened(&self, position: Vector, t: f64) -> bool {
+        let horizon = self.config.horizon_steps as f32 * self.step_s;
+        self.tracks
+            .iter()
+            .filter(|tr| t - tr.seen <= self.lidar.period() + 1e-6)
+            .any(|tr| {
+                let offset = position - tr.centre;
+                let speed2 = tr.velocity.length_squared();
+                let tau = if speed2 > 1e-6 {
+                    (offset.dot(tr.velocity) / speed2).clamp(0.0, horizon)
+                } else {
+                    0.0
+                };
+                (tr.centre + tr.velocity * tau).distance(position) < self.config.threat_distance
+            })
     }
 
     /// Stop or slow for dynamic returns ahead of the rover (toward `toward`).
@@ -499,7 +797,6 @@ impl<'a> Navigator<'a> {
             return Guard::Go;
         }
         let cos_limit = self.config.ahead_half_angle.cos();
-        let radius = self.rover_radius;
         let mut guard = Guard::Go;
         for q in &self.dynamic_points {
             let v = *q - position;
@@ -507,7 +804,7 @@ impl<'a> Navigator<'a> {
             if v.dot(d) < distance * cos_limit {
                 continue;
             }
-            let gap = distance - radius;
+            let gap = distance - self.rover_radius;
             if gap < self.config.stop_distance {
                 return Guard::Stop;
             }

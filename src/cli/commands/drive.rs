@@ -10,7 +10,29 @@ use crate::cli::config::{load_policy, resolve_world};
 use crate::cli::{DriveArgs, DrivePlanner};
 use crate::plan::{DriveSettings, drive_with, plan_path};
 use crate::report::{PlannerReport, Report};
+use crate::sim::NavigatorConfig;
 use crate::viz::{self, LogTarget, Recording};
+
+/// The closed loop's settings with every `--nav KEY=JSON` applied.
+fn navigator_config(overrides: &[String]) -> Result<NavigatorConfig> {
+    let mut value = serde_json::to_value(NavigatorConfig::default())?;
+    for item in overrides {
+        let Some((key, raw)) = item.split_once('=') else {
+            bail!("--nav {item}: expected KEY=JSON");
+        };
+        let Some(object) = value.as_object_mut() else {
+            bail!("--nav: the settings are not an object");
+        };
+        if !object.contains_key(key) {
+            let keys: Vec<&String> = object.keys().collect();
+            bail!("--nav {item}: unknown setting `{key}` (known: {keys:?})");
+        }
+        let parsed = serde_json::from_str(raw)
+            .map_err(|e| anyhow::anyhow!("--nav {item}: not JSON: {e}"))?;
+        object.insert(key.to_string(), parsed);
+    }
+    serde_json::from_value(value).map_err(|e| anyhow::anyhow!("--nav: invalid value: {e}"))
+}
 
 /// Drives the path of `--planner` on `--world` and prints the report.
 pub fn drive(args: &DriveArgs) -> Result<()> {
@@ -33,7 +55,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         smooth: args.smooth,
         replan: args.replan,
         seed: args.seed,
-        ..DriveSettings::default()
+        navigator: navigator_config(&args.nav)?,
     };
     let driven = drive_with(&world, &task, &path.cells, &settings, policy.as_ref());
     let mut report = Report::new(&world.name, &task);

@@ -1,0 +1,225 @@
+//! Space-time A*: a shortest path in moves on the static grid that also keeps out of where
+//! movers are predicted to be. States are (cell, step); each step the rover moves to a
+//! 4-neighbour or waits, taking one move's time; a state is forbidden when its cell is
+//! predicted occupied at that step. Beyond the prediction horizon nothing is known, so the
+//! cost to go is the static distance, which is also the (exact beyond the horizon, hence
+//! consistent) heuristic: the first horizon or goal state taken off the queue is optimal.
+//! Written here because it is forty lines over the grid's own types.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
+
+use crate::grid::{Cell, OccupancyGrid};
+
+/// Which cells are predicted occupied at each step 1..=horizon.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Occupancy {
+    cells: usize,
+    horizon: usize,
+    occupied: Vec<bool>,
+}
+
+impl Occupancy {
+    /// Nothing occupied, over `horizon` steps of a grid of `cells` cells.
+    pub fn new(cells: usize, horizon: usize) -> Occupancy {
+        Occupancy {
+            cells,
+            horizon,
+            occupied: vec![false; cells * (horizon + 1)],
+        }
+    }
+
+    /// The steps predicted.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+
+    /// Marks cell `index` occupied at `step` (ignored beyond the horizon).
+    pub fn mark(&mut self, step: usize, index: usize) {
+        if step <= self.horizon {
+            self.occupied[step * self.cells + index] = true;
+        }
+    }
+
+    /// Whether cell `index` is predicted occupied at `step` (never beyond the horizon).
+    pub fn at(&self, step: usize, index: usize) -> bool {
+        step <= self.horizon && self.occupied[step * self.cells + index]
+    }
+}
+
+/// Moves to the goal from every free cell of `grid` (`u32::MAX`: unreachable).
+pub fn distances_to(grid: &OccupancyGrid, goal: Cell) -> Vec<u32> {
+    let mut distance = vec![u32::MAX; grid.cols() * grid.rows()];
+    distance[grid.index(goal)] = 0;
+    let mut queue = VecDeque::from([goal]);
+    while let Some(cell) = queue.pop_front() {
+        let d = distance[grid.index(cell)];
+        for next in grid.free_neighbours(cell) {
+            let j = grid.index(next);
+            if distance[j] == u32::MAX {
+                distance[j] = d + 1;
+                queue.push_back(next);
+            }
+        }
+    }
+    distance
+}
+
+/// The fastest way from `start` to `goal` (one entry per step, so a wait repeats a cell),
+/// avoiding `occupancy`; after the horizon it follows the static shortest path. A first move
+/// into `next` may only start after `turn_steps(next)` steps in `start` (turning in place
+/// toward it). `None` when every way is blocked within the horizon.
+pub fn plan(
+    grid: &OccupancyGrid,
+    distance: &[u32],
+    occupancy: &Occupancy,
+    start: Cell,
+    goal: Cell,
+    turn_steps: impl Fn(Cell) -> usize,
+) -> Option<Vec<Cell>> {
+    let n = grid.cols() * grid.rows();
+    let horizon = occupancy.horizon();
+    let state = |cell: Cell, step: usize| step * n + grid.index(cell);
+    let mut came_from = vec![usize::MAX; n * (horizon + 1)];
+    let mut open = BinaryHeap::new();
+    let d0 = *distance.get(grid.index(start))?;
+    if d0 == u32::MAX {
+        return None;
+    }
+    let first = state(start, 0);
+    came_from[first] = first;
+    open.push((Reverse(d0), Reverse(first)));
+    while let Some((_, Reverse(s))) = open.pop() {
+        let (step, index) = (s / n, s % n);
+        let cell = grid.cell_of_index(index);
+        if cell == goal || step == horizon {
+            let mut cells = vec![cell];
+            let mut at = s;
+            while came_from[at] != at {
+                at = came_from[at];
+                cells.push(grid.cell_of_index(at % n));
+            }
+            cells.reverse();
+            // Beyond the horizon: downhill on the static distance.
+            let mut last = cell;
+            while last != goal {
+                let here = distance[grid.index(last)];
+                last = grid
+                    .free_neighbours(last)
+                    .find(|c| distance[grid.index(*c)] < here)?;
+                cells.push(last);
+            }
+            return Some(cells);
+        }
+        let moves = grid.free_neighbours(cell).chain(std::iter::once(cell));
+        for next in moves {
+            let j = grid.index(next);
+            // Still in the start cell, turning toward `next`: the move starts later.
+            let delay = if cell == start && next != start && came_chain_is_start(&came_from, s, n, index)
+            {
+                turn_steps(next)
+            } else {
+                0
+            };
+            let arrive = step + 1 + delay;
+            if arrive > horizon {
+                continue;
+            }
+            let blocked_while_turning =
+                (step + 1..=step + delay).any(|k| occupancy.at(k, index));
+            let to = state(next, arrive);
+            if came_from[to] != usize::MAX
+                || blocked_while_turning
+                || occupancy.at(arrive, j)
+                || distance[j] == u32::MAX
+            {
+                continue;
+            }
+            // The turning steps are waits in the start cell.
+            let mut from = s;
+            for k in step + 1..=step + delay {
+                let wait = state(start, k);
+                if came_from[wait] == usize::MAX {
+                    came_from[wait] = from;
+                }
+                from = wait;
+            }
+            came_from[to] = from;
+            let f = arrive as u32 + distance[j];
+            open.push((Reverse(f), Reverse(to)));
+        }
+    }
+    None
+}
+
+/// Whether state `s` (in cell `index`) was reached without leaving the start cell.
+fn came_chain_is_start(came_from: &[usize], s: usize, n: usize, index: usize) -> bool {
+    let mut at = s;
+    loop {
+        if at % n != index {
+            return false;
+        }
+        if came_from[at] == at {
+            return true;
+        }
+        at = came_from[at];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn corridor() -> OccupancyGrid {
+        // 7 x 3, the middle row a corridor, the others walls but for a bay above column 3.
+        let mut blocked = vec![true; 21];
+        for col in 0..7 {
+            blocked[7 + col] = false;
+        }
+        blocked[14 + 3] = false;
+        OccupancyGrid::from_blocked(7, 3, 1.0, blocked)
+    }
+
+    #[test]
+    fn with_nothing_predicted_it_is_the_static_shortest_path() {
+        let grid = corridor();
+        let goal = Cell::new(6, 1);
+        let d = distances_to(&grid, goal);
+        let path = plan(&grid, &d, &Occupancy::new(21, 8), Cell::new(0, 1), goal, |_| 0).unwrap();
+        assert_eq!(path.len(), 7);
+        assert_eq!(path.last(), Some(&goal));
+    }
+
+    #[test]
+    fn it_waits_in_the_bay_for_a_mover_coming_down_the_corridor() {
+        let grid = corridor();
+        let goal = Cell::new(6, 1);
+        let d = distances_to(&grid, goal);
+        // A mover comes from the east end one cell per step: at step k in column 6 - k.
+        let mut occupancy = Occupancy::new(21, 8);
+        for step in 1..=6 {
+            occupancy.mark(step, grid.index(Cell::new(6 - step as u16, 1)));
+        }
+        let path = plan(&grid, &d, &occupancy, Cell::new(1, 1), goal, |_| 0).unwrap();
+        // No cell is occupied when the rover is in it.
+        for (step, cell) in path.iter().enumerate() {
+            assert!(!occupancy.at(step, grid.index(*cell)), "step {step}: {cell:?}");
+        }
+        assert!(
+            path.contains(&Cell::new(3, 2)),
+            "steps into the bay: {path:?}"
+        );
+        assert_eq!(path.last(), Some(&goal));
+    }
+
+    #[test]
+    fn turning_first_delays_the_first_move() {
+        let grid = corridor();
+        let goal = Cell::new(6, 1);
+        let d = distances_to(&grid, goal);
+        // Facing away from the goal: two steps of turning before the first move.
+        let path = plan(&grid, &d, &Occupancy::new(21, 8), Cell::new(0, 1), goal, |_| 2).unwrap();
+        assert_eq!(&path[..4], &[Cell::new(0, 1), Cell::new(0, 1), Cell::new(0, 1), Cell::new(1, 1)]);
+        assert_eq!(path.len(), 9);
+    }
+}
