@@ -78,6 +78,10 @@ impl<'a> PolicyRepair<'a> {
 }
 
 impl Repair for PolicyRepair<'_> {
+    fn proposes(&self) -> bool {
+        self.policy_repairs()
+    }
+
     fn propose(
         &mut self,
         grid: &OccupancyGrid,

@@ -1,12 +1,13 @@
 //! The 2D lidar: `beams` rays from the rover's axle centre, spread evenly over the field of
-//! view around its heading, cast through rapier's query pipeline against walls, obstacles and
-//! movers (never the rover itself), with seeded Gaussian range noise. A ray that meets
+//! view around its heading, cast against walls, obstacles and movers (never the rover
+//! itself; the candidates within range come from rapier's broad phase, one query per scan),
+//! with seeded Gaussian range noise. A ray that meets
 //! nothing within range is a miss, reported at the full range.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use rapier2d::prelude::Vector;
+use rapier2d::prelude::{Ray, Vector};
 
 use super::physics::Physics;
 use crate::world::LidarSpec;
@@ -20,6 +21,10 @@ pub struct Beam {
     pub range: f32,
     /// Whether the ray hit something within range.
     pub hit: bool,
+    /// Whether what it hit is a wall or static obstacle. The closed loop uses it only to skip
+    /// a second ray cast whose answer it already is: the static map predicts exactly the true
+    /// range of such a return.
+    pub(crate) on_static: bool,
 }
 
 /// One scan: where it was taken and its beams.
@@ -88,28 +93,41 @@ impl Lidar {
         heading + first + step * i as f32
     }
 
-    /// A scan from the rover's current pose in `physics`.
+    /// A scan from the rover's current pose in `physics`: the colliders within range come
+    /// from one query of rapier's broad phase, then each beam is cast against them.
     pub fn scan(&mut self, physics: &Physics) -> Scan {
         let state = physics.rover_state();
         let origin = state.position();
         let range = self.spec.range;
+        let targets = physics.lidar_candidates(origin, range);
         let beams = (0..self.spec.beams)
             .map(|i| {
                 let angle = self.beam_angle(state.heading, i);
                 let dir = Vector::new(angle.cos(), angle.sin());
-                match physics.ray_to_anything(origin, dir, range) {
-                    Some(distance) => {
+                let ray = Ray::new(origin, dir);
+                let nearest = targets
+                    .iter()
+                    .filter_map(|t| {
+                        t.shape
+                            .cast_ray(t.pose, &ray, range, true)
+                            .map(|d| (d, t.on_static))
+                    })
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                match nearest {
+                    Some((distance, on_static)) => {
                         let noise = self.noise.map_or(0.0, |n| n.sample(&mut self.rng));
                         Beam {
                             angle,
                             range: (distance + noise).clamp(0.0, range),
                             hit: true,
+                            on_static,
                         }
                     }
                     None => Beam {
                         angle,
                         range,
                         hit: false,
+                        on_static: false,
                     },
                 }
             })

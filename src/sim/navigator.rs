@@ -145,6 +145,11 @@ pub struct Replan {
 
 /// A planner that may propose a repair before space-time A* makes one.
 pub trait Repair {
+    /// Whether it proposes at all (when not, the navigator does not build the grid for it).
+    fn proposes(&self) -> bool {
+        true
+    }
+
     /// A cell path from `from` to `goal` on `grid` (the static grid with the cells observed
     /// now blocked) and the planner's name, or `None` to leave the repair to A*.
     fn propose(
@@ -160,6 +165,10 @@ pub trait Repair {
 pub struct AstarRepair;
 
 impl Repair for AstarRepair {
+    fn proposes(&self) -> bool {
+        false
+    }
+
     fn propose(&mut self, _: &OccupancyGrid, _: Cell, _: Cell) -> Option<(Vec<Cell>, String)> {
         None
     }
@@ -225,6 +234,7 @@ pub struct Navigator<'a> {
     dynamic_points: Vec<Vector>,
     tracks: Vec<Track>,
     occupancy: Occupancy,
+    planner: spacetime::Planner,
     /// The plan waits in the rover's cell.
     waiting: bool,
     /// Driving out of the way (the waypoints end short of the goal).
@@ -273,6 +283,7 @@ impl<'a> Navigator<'a> {
             dynamic_points: Vec::new(),
             tracks: Vec::new(),
             occupancy: Occupancy::new(n, config.horizon_steps),
+            planner: spacetime::Planner::new(),
             waiting: false,
             escaping: false,
             next_scan: 0.0,
@@ -388,7 +399,9 @@ impl<'a> Navigator<'a> {
     fn observe(&mut self, physics: &Physics, scan: &Scan) {
         self.dynamic_points.clear();
         let range = self.lidar.spec().range;
-        for beam in scan.beams.iter().filter(|b| b.hit) {
+        // A return from a wall or static obstacle is where the static map puts it, so its
+        // static ray need not be cast again: it could only be explained.
+        for beam in scan.beams.iter().filter(|b| b.hit && !b.on_static) {
             let dir = Vector::new(beam.angle.cos(), beam.angle.sin());
             let expected = physics
                 .ray_to_static(scan.origin, dir, range)
@@ -415,7 +428,8 @@ impl<'a> Navigator<'a> {
             for col in low.col..=high.col {
                 let cell = Cell::new(col, row);
                 let (x, y) = self.grid.cell_center(cell);
-                if (x - p.x).hypot(y - p.y) < reach {
+                let (dx, dy) = (x - p.x, y - p.y);
+                if dx * dx + dy * dy < reach * reach {
                     f(self, self.grid.index(cell));
                 }
             }
@@ -531,19 +545,25 @@ impl<'a> Navigator<'a> {
             // their spread; it occupies the cells whose centre the rover could not hold.
             let reach = track.spread.max(0.2) + self.config.track_margin + self.grow;
             let speed = track.velocity.length();
+            // One pass along the run: each sample marks its cells at every step whose window
+            // holds the sample's time.
+            let end = horizon as f32 * self.step_s + slack;
+            let samples = ((speed * end) / spacing).ceil() as usize + 1;
             for &sign in signs {
                 let velocity = track.velocity * sign;
-                for step in 1..=horizon {
-                    let t0 = (step as f32 * self.step_s - slack).max(0.0);
-                    let t1 = step as f32 * self.step_s + slack;
-                    let samples = ((speed * (t1 - t0)) / spacing).ceil() as usize + 1;
-                    for j in 0..=samples {
-                        let tau = t0 + (t1 - t0) * j as f32 / samples as f32;
-                        let p = track.centre + velocity * tau;
-                        self.for_cells_near(p, reach, |navigator, index| {
-                            navigator.occupancy.mark(step, index)
-                        });
+                for j in 0..=samples {
+                    let tau = end * j as f32 / samples as f32;
+                    let first = (((tau - slack) / self.step_s).ceil().max(1.0)) as usize;
+                    let last = (((tau + slack) / self.step_s).floor() as usize).min(horizon);
+                    if first > last {
+                        continue;
                     }
+                    let p = track.centre + velocity * tau;
+                    self.for_cells_near(p, reach, |navigator, index| {
+                        for step in first..=last {
+                            navigator.occupancy.mark(step, index);
+                        }
+                    });
                 }
             }
         }
@@ -585,29 +605,46 @@ impl<'a> Navigator<'a> {
         heading: f32,
         reason: ReplanReason,
     ) -> Option<Waypoints> {
-        let mut snapshot = self.grid.clone();
-        for i in 0..self.seen.len() {
-            if self.occupancy.at(1, i) {
-                snapshot.set_blocked(self.grid.cell_of_index(i), true);
+        let proposal = if self.repair.proposes() {
+            let mut snapshot = self.grid.clone();
+            for i in 0..self.seen.len() {
+                if self.occupancy.at(1, i) {
+                    snapshot.set_blocked(self.grid.cell_of_index(i), true);
+                }
             }
-        }
-        snapshot.set_blocked(here, false);
-        let proposal = self
-            .repair
-            .propose(&snapshot, here, self.goal)
-            .filter(|(cells, _)| !self.conflicts(cells));
-        let turn_steps = |next: Cell| self.turn_steps(here, next, heading);
-        let timed = proposal.or_else(|| {
-            spacetime::plan(
-                self.grid,
-                &self.distance,
-                &self.occupancy,
-                here,
-                self.goal,
-                turn_steps,
-            )
-            .map(|cells| (cells, "astar".to_string()))
-        });
+            snapshot.set_blocked(here, false);
+            self.repair
+                .propose(&snapshot, here, self.goal)
+                .filter(|(cells, _)| !self.conflicts(cells))
+        } else {
+            None
+        };
+        let timed = match proposal {
+            Some(proposed) => Some(proposed),
+            None => {
+                let turns: Vec<(Cell, usize)> = self
+                    .grid
+                    .free_neighbours(here)
+                    .map(|next| (next, self.turn_steps(here, next, heading)))
+                    .collect();
+                let turn_steps = |next: Cell| {
+                    turns
+                        .iter()
+                        .find(|(c, _)| *c == next)
+                        .map_or(0, |(_, k)| *k)
+                };
+                self.planner
+                    .plan(
+                        self.grid,
+                        &self.distance,
+                        &self.occupancy,
+                        here,
+                        self.goal,
+                        turn_steps,
+                    )
+                    .map(|cells| (cells, "astar".to_string()))
+            }
+        };
         let Some((timed, planner)) = timed else {
             return self.escape(t, here, position);
         };
@@ -661,8 +698,7 @@ impl<'a> Navigator<'a> {
             && target != here
         {
             let (x, y) = grid.cell_center(target);
-            if !self.threatened(Vector::new(x, y), t) && !self.occupancy.at(1, grid.index(target))
-            {
+            if !self.threatened(Vector::new(x, y), t) && !self.occupancy.at(1, grid.index(target)) {
                 return None;
             }
         }

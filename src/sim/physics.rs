@@ -93,6 +93,16 @@ pub fn arena_walls(world: &World, thickness: f32) -> [(Pose, SharedShape); 4] {
     ]
 }
 
+/// A collider a lidar beam may hit (see [`Physics::lidar_candidates`]).
+pub struct LidarTarget<'a> {
+    /// Where it is.
+    pub pose: &'a Pose,
+    /// Its shape.
+    pub shape: &'a dyn rapier2d::parry::shape::Shape,
+    /// A wall or static obstacle (not a mover).
+    pub on_static: bool,
+}
+
 /// Collider user data marking an arena wall; obstacles carry their index.
 const WALL: u128 = u128::MAX;
 /// Collider user data of a mover: this bit plus the mover's index.
@@ -286,13 +296,24 @@ impl Physics {
             .reduce(f32::min)
     }
 
-    /// The distance along a ray to the first collider it meets within `max`, the rover's own
-    /// body excluded: what a lidar beam sees.
-    pub fn ray_to_anything(&self, origin: Vector, dir: Vector, max: f32) -> Option<f32> {
+    /// Every collider but the rover's whose bounding box (as rapier's broad phase keeps it)
+    /// meets the square of half side `range` around `origin`, with its pose, shape and whether
+    /// it is a wall or static obstacle: what a lidar scan from `origin` can hit. One broad-phase
+    /// query per scan, then each beam is tested against these few shapes only.
+    pub fn lidar_candidates(&self, origin: Vector, range: f32) -> Vec<LidarTarget<'_>> {
         let filter = QueryFilter::default().exclude_rigid_body(self.rover.body());
+        let aabb = rapier2d::parry::bounding_volume::Aabb::new(
+            origin - Vector::splat(range),
+            origin + Vector::splat(range),
+        );
         self.rapier
-            .cast_ray(&Ray::new(origin, dir), max, true, filter)
-            .map(|(_, d)| d)
+            .intersect_aabb_conservative(aabb, filter)
+            .map(|(_, co)| LidarTarget {
+                pose: co.position(),
+                shape: co.shape(),
+                on_static: co.parent().is_none(),
+            })
+            .collect()
     }
 
     /// The distance along a ray to the first wall or static obstacle within `max`: what the

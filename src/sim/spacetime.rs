@@ -65,104 +65,151 @@ pub fn distances_to(grid: &OccupancyGrid, goal: Cell) -> Vec<u32> {
     distance
 }
 
-/// The fastest way from `start` to `goal` (one entry per step, so a wait repeats a cell),
-/// avoiding `occupancy`; after the horizon it follows the static shortest path. A first move
-/// into `next` may only start after `turn_steps(next)` steps in `start` (turning in place
-/// toward it). `None` when every way is blocked within the horizon.
-pub fn plan(
-    grid: &OccupancyGrid,
-    distance: &[u32],
-    occupancy: &Occupancy,
-    start: Cell,
-    goal: Cell,
-    turn_steps: impl Fn(Cell) -> usize,
-) -> Option<Vec<Cell>> {
-    let n = grid.cols() * grid.rows();
-    let horizon = occupancy.horizon();
-    let state = |cell: Cell, step: usize| step * n + grid.index(cell);
-    let mut came_from = vec![usize::MAX; n * (horizon + 1)];
-    let mut open = BinaryHeap::new();
-    let d0 = *distance.get(grid.index(start))?;
-    if d0 == u32::MAX {
-        return None;
-    }
-    let first = state(start, 0);
-    came_from[first] = first;
-    open.push((Reverse(d0), Reverse(first)));
-    while let Some((_, Reverse(s))) = open.pop() {
-        let (step, index) = (s / n, s % n);
-        let cell = grid.cell_of_index(index);
-        if cell == goal || step == horizon {
-            let mut cells = vec![cell];
-            let mut at = s;
-            while came_from[at] != at {
-                at = came_from[at];
-                cells.push(grid.cell_of_index(at % n));
-            }
-            cells.reverse();
-            // Beyond the horizon: downhill on the static distance.
-            let mut last = cell;
-            while last != goal {
-                let here = distance[grid.index(last)];
-                last = grid
-                    .free_neighbours(last)
-                    .find(|c| distance[grid.index(*c)] < here)?;
-                cells.push(last);
-            }
-            return Some(cells);
-        }
-        let moves = grid.free_neighbours(cell).chain(std::iter::once(cell));
-        for next in moves {
-            let j = grid.index(next);
-            // Still in the start cell, turning toward `next`: the move starts later.
-            let delay = if cell == start && next != start && came_chain_is_start(&came_from, s, n, index)
-            {
-                turn_steps(next)
-            } else {
-                0
-            };
-            let arrive = step + 1 + delay;
-            if arrive > horizon {
-                continue;
-            }
-            let blocked_while_turning =
-                (step + 1..=step + delay).any(|k| occupancy.at(k, index));
-            let to = state(next, arrive);
-            if came_from[to] != usize::MAX
-                || blocked_while_turning
-                || occupancy.at(arrive, j)
-                || distance[j] == u32::MAX
-            {
-                continue;
-            }
-            // The turning steps are waits in the start cell.
-            let mut from = s;
-            for k in step + 1..=step + delay {
-                let wait = state(start, k);
-                if came_from[wait] == usize::MAX {
-                    came_from[wait] = from;
-                }
-                from = wait;
-            }
-            came_from[to] = from;
-            let f = arrive as u32 + distance[j];
-            open.push((Reverse(f), Reverse(to)));
-        }
-    }
-    None
+/// The search's memory, kept between plans: entries are valid only under the current
+/// generation, so a new plan starts without clearing anything.
+#[derive(Clone, Debug, Default)]
+pub struct Planner {
+    came_from: Vec<u32>,
+    stamp: Vec<u32>,
+    generation: u32,
+    open: BinaryHeap<(Reverse<u32>, Reverse<u32>)>,
 }
 
-/// Whether state `s` (in cell `index`) was reached without leaving the start cell.
-fn came_chain_is_start(came_from: &[usize], s: usize, n: usize, index: usize) -> bool {
-    let mut at = s;
-    loop {
-        if at % n != index {
-            return false;
+/// The state a state was reached from (itself for the start), under the current generation.
+struct Visited<'a> {
+    came_from: &'a mut [u32],
+    stamp: &'a mut [u32],
+    generation: u32,
+}
+
+impl Visited<'_> {
+    fn get(&self, s: usize) -> Option<usize> {
+        (self.stamp[s] == self.generation).then(|| self.came_from[s] as usize)
+    }
+
+    fn set(&mut self, s: usize, from: usize) {
+        self.stamp[s] = self.generation;
+        self.came_from[s] = from as u32;
+    }
+}
+
+impl Planner {
+    /// A planner with no memory yet.
+    pub fn new() -> Planner {
+        Planner::default()
+    }
+
+    /// The fastest way from `start` to `goal` (one entry per step, so a wait repeats a cell),
+    /// avoiding `occupancy`; after the horizon it follows the static shortest path. A first
+    /// move into `next` may only start after `turn_steps(next)` steps in `start` (turning in
+    /// place toward it). `None` when every way is blocked within the horizon.
+    pub fn plan(
+        &mut self,
+        grid: &OccupancyGrid,
+        distance: &[u32],
+        occupancy: &Occupancy,
+        start: Cell,
+        goal: Cell,
+        turn_steps: impl Fn(Cell) -> usize,
+    ) -> Option<Vec<Cell>> {
+        let n = grid.cols() * grid.rows();
+        let horizon = occupancy.horizon();
+        let states = n * (horizon + 1);
+        if self.stamp.len() < states {
+            self.stamp = vec![0; states];
+            self.came_from = vec![0; states];
+            self.generation = 0;
         }
-        if came_from[at] == at {
-            return true;
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.fill(0);
+            self.generation = 1;
         }
-        at = came_from[at];
+        let mut visited = Visited {
+            came_from: &mut self.came_from,
+            stamp: &mut self.stamp,
+            generation: self.generation,
+        };
+        let open = &mut self.open;
+        open.clear();
+        let state = |cell: Cell, step: usize| step * n + grid.index(cell);
+        let d0 = *distance.get(grid.index(start))?;
+        if d0 == u32::MAX {
+            return None;
+        }
+        let first = state(start, 0);
+        visited.set(first, first);
+        open.push((Reverse(d0), Reverse(first as u32)));
+        while let Some((_, Reverse(s))) = open.pop() {
+            let s = s as usize;
+            let (step, index) = (s / n, s % n);
+            let cell = grid.cell_of_index(index);
+            if cell == goal || step == horizon {
+                let mut cells = vec![cell];
+                let mut at = s;
+                while let Some(from) = visited.get(at).filter(|f| *f != at) {
+                    at = from;
+                    cells.push(grid.cell_of_index(at % n));
+                }
+                cells.reverse();
+                // Beyond the horizon: downhill on the static distance.
+                let mut last = cell;
+                while last != goal {
+                    let here = distance[grid.index(last)];
+                    last = grid
+                        .free_neighbours(last)
+                        .find(|c| distance[grid.index(*c)] < here)?;
+                    cells.push(last);
+                }
+                return Some(cells);
+            }
+            // Still in the start cell since the start (only waits so far)?
+            let at_start = cell == start && {
+                let mut at = s;
+                loop {
+                    match visited.get(at) {
+                        Some(from) if from == at => break true,
+                        Some(from) if from % n == index => at = from,
+                        _ => break false,
+                    }
+                }
+            };
+            let moves = grid.free_neighbours(cell).chain(std::iter::once(cell));
+            for next in moves {
+                let j = grid.index(next);
+                // Turning toward `next` first: the move starts later.
+                let delay = if at_start && next != start {
+                    turn_steps(next)
+                } else {
+                    0
+                };
+                let arrive = step + 1 + delay;
+                if arrive > horizon {
+                    continue;
+                }
+                let to = state(next, arrive);
+                if visited.get(to).is_some()
+                    || (step + 1..=step + delay).any(|k| occupancy.at(k, index))
+                    || occupancy.at(arrive, j)
+                    || distance[j] == u32::MAX
+                {
+                    continue;
+                }
+                // The turning steps are waits in the start cell.
+                let mut from = s;
+                for k in step + 1..=step + delay {
+                    let wait = state(start, k);
+                    if visited.get(wait).is_none() {
+                        visited.set(wait, from);
+                    }
+                    from = wait;
+                }
+                visited.set(to, from);
+                let f = arrive as u32 + distance[j];
+                open.push((Reverse(f), Reverse(to as u32)));
+            }
+        }
+        None
     }
 }
 
@@ -185,7 +232,16 @@ mod tests {
         let grid = corridor();
         let goal = Cell::new(6, 1);
         let d = distances_to(&grid, goal);
-        let path = plan(&grid, &d, &Occupancy::new(21, 8), Cell::new(0, 1), goal, |_| 0).unwrap();
+        let path = Planner::new()
+            .plan(
+                &grid,
+                &d,
+                &Occupancy::new(21, 8),
+                Cell::new(0, 1),
+                goal,
+                |_| 0,
+            )
+            .unwrap();
         assert_eq!(path.len(), 7);
         assert_eq!(path.last(), Some(&goal));
     }
@@ -200,10 +256,15 @@ mod tests {
         for step in 1..=6 {
             occupancy.mark(step, grid.index(Cell::new(6 - step as u16, 1)));
         }
-        let path = plan(&grid, &d, &occupancy, Cell::new(1, 1), goal, |_| 0).unwrap();
+        let path = Planner::new()
+            .plan(&grid, &d, &occupancy, Cell::new(1, 1), goal, |_| 0)
+            .unwrap();
         // No cell is occupied when the rover is in it.
         for (step, cell) in path.iter().enumerate() {
-            assert!(!occupancy.at(step, grid.index(*cell)), "step {step}: {cell:?}");
+            assert!(
+                !occupancy.at(step, grid.index(*cell)),
+                "step {step}: {cell:?}"
+            );
         }
         assert!(
             path.contains(&Cell::new(3, 2)),
@@ -218,8 +279,25 @@ mod tests {
         let goal = Cell::new(6, 1);
         let d = distances_to(&grid, goal);
         // Facing away from the goal: two steps of turning before the first move.
-        let path = plan(&grid, &d, &Occupancy::new(21, 8), Cell::new(0, 1), goal, |_| 2).unwrap();
-        assert_eq!(&path[..4], &[Cell::new(0, 1), Cell::new(0, 1), Cell::new(0, 1), Cell::new(1, 1)]);
+        let path = Planner::new()
+            .plan(
+                &grid,
+                &d,
+                &Occupancy::new(21, 8),
+                Cell::new(0, 1),
+                goal,
+                |_| 2,
+            )
+            .unwrap();
+        assert_eq!(
+            &path[..4],
+            &[
+                Cell::new(0, 1),
+                Cell::new(0, 1),
+                Cell::new(0, 1),
+                Cell::new(1, 1)
+            ]
+        );
         assert_eq!(path.len(), 9);
     }
 }
