@@ -8,7 +8,7 @@
 # goal keeps its old file and makes the script exit 1.
 #
 # Settings (environment):
-#   WORLDS    bundled worlds to train       (default: tiny simple complex orchard quarry)
+#   WORLDS    bundled worlds to train       (default: every bundled world)
 #   SEEDS     seeds to try, in order        (default: 1 2 3)
 #   ALGO      planner                       (default: iddqn)
 #   EPISODES  training episodes             (default: the learner's default budget)
@@ -16,7 +16,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-WORLDS=${WORLDS:-"tiny simple complex orchard quarry"}
+WORLDS=${WORLDS:-"tiny simple complex orchard quarry crossing corridor farmyard complex-dynamic"}
 SEEDS=${SEEDS:-"1 2 3"}
 ALGO=${ALGO:-iddqn}
 if [ -z "${ROVER_SIM:-}" ]; then

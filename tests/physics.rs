@@ -32,6 +32,13 @@ fn open_field(obstacles: Vec<Obstacle>) -> World {
     }
 }
 
+/// The world without its movers: these tests drive the static map (the grid's clearance and
+/// the controller); drives among movers are tested in tests/dynamic.rs.
+fn static_part(mut world: World) -> World {
+    world.movers.clear();
+    world
+}
+
 /// Every world file the product ships and every harder one the tests add.
 fn world_files() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -237,7 +244,7 @@ fn every_world_file_is_driven_to_its_goal_without_contact() {
         "world", "hits", "max xt m", "rms xt m", "dist m", "sim s", "wall s", "speedup"
     );
     for file in world_files() {
-        let world = World::load(&file).expect("world file loads");
+        let world = static_part(World::load(&file).expect("world file loads"));
         let t = drive(&world, &astar_waypoints(&world));
         let r = ExecutionReport::new(&t, None);
         println!(
@@ -261,7 +268,7 @@ fn every_world_file_is_driven_to_its_goal_without_contact() {
 #[test]
 fn smoothed_paths_are_driven_without_contact() {
     for file in world_files() {
-        let world = World::load(&file).expect("world file loads");
+        let world = static_part(World::load(&file).expect("world file loads"));
         let path = astar_waypoints(&world);
         let smooth = path.smoothed(&world);
         assert!(smooth.length() <= path.length() + 1e-3);

@@ -172,6 +172,9 @@ impl Physics {
         let (collision_tx, collisions) = channel();
         let (force_tx, forces) = channel();
         let (tear_tx, tears) = channel();
+        // The broad phase is otherwise built inside the first step: a scene query (a lidar
+        // scan) at time 0 would see nothing.
+        rapier.detect_collisions(&(), &());
         Physics {
             rapier,
             rover,

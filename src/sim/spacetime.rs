@@ -1,7 +1,8 @@
 //! Space-time A*: a shortest path in moves on the static grid that also keeps out of where
 //! movers are predicted to be. States are (cell, step); each step the rover moves to a
 //! 4-neighbour or waits, taking one move's time; a state is forbidden when its cell is
-//! predicted occupied at that step. Beyond the prediction horizon nothing is known, so the
+//! predicted occupied at that step, and a move when it swaps cells with something coming the
+//! other way. Beyond the prediction horizon nothing is known, so the
 //! cost to go is the static distance, which is also the (exact beyond the horizon, hence
 //! consistent) heuristic: the first horizon or goal state taken off the queue is optimal.
 //! Written here because it is forty lines over the grid's own types.
@@ -188,9 +189,13 @@ impl Planner {
                     continue;
                 }
                 let to = state(next, arrive);
+                // Swapping cells with something coming the other way is a collision too.
+                let swap =
+                    next != cell && occupancy.at(arrive - 1, j) && occupancy.at(arrive, index);
                 if visited.get(to).is_some()
                     || (step + 1..=step + delay).any(|k| occupancy.at(k, index))
                     || occupancy.at(arrive, j)
+                    || swap
                     || distance[j] == u32::MAX
                 {
                     continue;

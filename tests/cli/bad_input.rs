@@ -367,3 +367,93 @@ fn a_byte_order_mark_and_a_rover_on_a_rock_are_handled() {
         "must be one plain file name",
     );
 }
+
+/// `GOOD` with `movers` set to `movers`.
+fn with_movers(movers: &str) -> String {
+    GOOD.replace("    ],\n)", &format!("    ],\n    movers: [{movers}],\n)"))
+}
+
+#[test]
+fn a_good_mover_is_accepted_and_listed() {
+    let text = with_movers(
+        "Mover(shape: Circle(radius: 0.3), behaviour: Patrol(points: [(5.0, 0.5), (5.0, 3.5)], speed: 0.5))",
+    );
+    let out = grid_on(text.as_bytes());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("movers          1"),
+        "{}",
+        stdout(&out)
+    );
+}
+
+#[test]
+fn bad_movers_are_one_line_errors() {
+    let patrol = |points: &str, speed: &str| {
+        with_movers(&format!(
+            "Mover(shape: Circle(radius: 0.3), behaviour: Patrol(points: [{points}], speed: {speed}))"
+        ))
+    };
+    assert_rejected(
+        patrol("(5.0, 0.5), (5.0, 3.5)", "-0.5").as_bytes(),
+        "movers[0]: behaviour.speed must be positive, got -0.5",
+    );
+    assert_rejected(
+        patrol("(5.0, 0.5)", "0.5").as_bytes(),
+        "movers[0]: a Patrol needs at least 2 points, got 1",
+    );
+    // The wall at x 2.6..3.4 stands across a patrol from x = 2 to x = 4.
+    assert_rejected(
+        patrol("(2.0, 2.0), (4.0, 2.0)", "0.5").as_bytes(),
+        "movers[0]: its patrol from (2, 2) to (4, 2) runs into obstacle 0",
+    );
+    assert_rejected(
+        with_movers(
+            "Mover(shape: Circle(radius: 0.3), start: (3.0, 1.5), behaviour: Wander(speed: 0.5, turn_every: 2.0))",
+        )
+        .as_bytes(),
+        "movers[0]: it starts at (3, 1.5) inside obstacle 0",
+    );
+    assert_rejected(
+        with_movers("Mover(shape: Circle(radius: 0.3), behaviour: Bounce(velocity: (0.5, 0.0)))")
+            .as_bytes(),
+        "movers[0]: a Bounce or Wander mover needs `start: (x, y)`",
+    );
+    assert_rejected(
+        with_movers(
+            "Mover(shape: Circle(radius: 0.3), start: (5.0, 2.0), behaviour: Teleport(every: 1.0))",
+        )
+        .as_bytes(),
+        "line 10",
+    );
+    assert_rejected(
+        with_movers(
+            "Mover(shape: Circle(radius: 0.3), start: (0.6, 0.6), behaviour: Bounce(velocity: (0.5, 0.0)))",
+        )
+        .as_bytes(),
+        "on top of the rover's start",
+    );
+    assert_rejected(
+        GOOD.replace(
+            "    obstacles:",
+            "    rover: (lidar: (beams: 0)),\n    obstacles:",
+        )
+        .as_bytes(),
+        "rover.lidar.beams must be between 1 and 4096, got 0",
+    );
+}
+
+#[test]
+fn a_fast_mover_is_allowed_with_a_warning() {
+    let text = with_movers(
+        "Mover(shape: Circle(radius: 0.3), behaviour: Patrol(points: [(5.0, 0.5), (5.0, 3.5)], speed: 3.0))",
+    );
+    let out = grid_on(text.as_bytes());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("warning")
+            && stderr(&out).contains("faster than the rover's top speed"),
+        "{}",
+        stderr(&out)
+    );
+}

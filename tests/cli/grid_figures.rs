@@ -101,6 +101,7 @@ fn world_with(size: (f32, f32), grid: (usize, usize), obstacles: Vec<Obstacle>) 
         start_heading: 0.0,
         rover: Default::default(),
         obstacles,
+        movers: vec![],
     }
 }
 

@@ -416,6 +416,67 @@ fn a_pretrained_run_drives_the_shipped_policy_without_training() {
 }
 
 #[test]
+fn a_dynamic_drive_logs_the_movers_the_scans_and_each_repair() {
+    let rerun = rerun_cli();
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("corridor.rrd");
+    let out = rover_sim(&[
+        "drive",
+        "--world",
+        "corridor.ron",
+        "--replan",
+        "--seed",
+        "3",
+        "--save",
+        rrd.to_str().unwrap(),
+        "--json",
+    ]);
+    let report = json(&out);
+    let e = &report["execution"];
+    assert_eq!(e["reached"], true, "{report}");
+    let replans = e["replans"].as_u64().unwrap() as usize;
+    assert!(
+        replans > 0,
+        "the cart in the corridor makes the rover repair: {report}"
+    );
+    assert_eq!(report["rrd"], rrd.to_str().unwrap());
+    if let Some(bin) = &rerun {
+        let log = Contents::read(bin, &rrd);
+        // One footprint row per third sample, plus the static style row.
+        let samples = samples(&report);
+        assert_eq!(
+            log.count("/movers/footprints", "LineStrips2D:strips"),
+            samples.div_ceil(3)
+        );
+        assert!(log.count("/movers/trails", "LineStrips2D:strips") > 10);
+        // Ten scans a second, from time 0.
+        let seconds = e["sim_seconds"].as_f64().unwrap();
+        let scans = log.count("/rover/lidar/points", "Points2D:positions");
+        assert!(
+            (scans as f64 - 10.0 * seconds).abs() <= 2.0,
+            "{scans} scans in {seconds} s"
+        );
+        assert_eq!(
+            log.count("/rover/lidar/beams", "LineStrips2D:strips"),
+            scans.div_ceil(5)
+        );
+        assert_eq!(log.count("/rover/observed", "Boxes2D:centers"), scans);
+        // The first plan and one row per repair.
+        assert_eq!(
+            log.count("/plan/current", "LineStrips2D:strips"),
+            replans + 1
+        );
+        // Start, end, one line per repair, one per contact.
+        let contacts = e["collisions"].as_u64().unwrap() + e["mover_collisions"].as_u64().unwrap();
+        assert_eq!(
+            log.count("/rover/events", "TextLog:text"),
+            replans + contacts as usize + 2
+        );
+        assert!(log.has("/rover/guard"));
+    }
+}
+
+#[test]
 fn every_bundled_world_ships_a_policy_that_reaches_its_goal() {
     let listed = rover_sim(&["worlds"]);
     assert!(listed.status.success());

@@ -640,6 +640,7 @@ mod tests {
             goal: Cell::new(2, 1),
             shortest_path: 3,
             blocked: vec![".#.".into(), "...".into()],
+            movers: 0,
         }
     }
 
