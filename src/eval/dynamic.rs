@@ -105,12 +105,13 @@ pub fn dynamic_table(md: &mut String, results: &Results, world: &WorldMap) {
     }
     let _ = writeln!(
         md,
-        "### {name}: driving among {} movers\n\nEach seed sets the movers' phases and headings \
+        "### {name}: driving among {} mover{}\n\nEach seed sets the movers' phases and headings \
          and the lidar noise. Success: reached the goal with no collision of any kind. Time and \
          distance are over the drives that reached the goal; collisions and repairs are totals \
          over all drives. A one-hot policy cannot see the observed cells, so its repairs are \
          A*'s (`planner_repairs` in `results.json`).\n",
-        world.movers
+        world.movers,
+        if world.movers == 1 { "" } else { "s" }
     );
     let _ = writeln!(
         md,

@@ -32,6 +32,7 @@ pub fn blueprint(algos: &[String], timeline: &str) -> Blueprint {
         "/grid/**",
         "/plan/**",
         "/rover/**",
+        "/movers/**",
         "/train/**",
     ]);
     let training = Tabs::new([
@@ -47,6 +48,10 @@ pub fn blueprint(algos: &[String], timeline: &str) -> Blueprint {
         TimeSeriesView::new("cross-track error (m)")
             .with_origin("/rover")
             .with_contents(["/rover/cross_track"])
+            .into(),
+        TimeSeriesView::new("guard (0 go, 1 slow, 2 stop)")
+            .with_origin("/rover")
+            .with_contents(["/rover/guard"])
             .into(),
     ]);
     let events = TextLogView::new("events")

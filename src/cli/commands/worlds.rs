@@ -16,14 +16,19 @@ pub fn worlds() -> Result<()> {
         let r = Report::new(&world.name, &task);
         writeln!(
             out,
-            "{name:<14} {} x {} m, {} x {} cells, {} blocked ({:.0}%), shortest path {}",
+            "{name:<19} {} x {} m, {} x {} cells, {} blocked ({:.0}%), shortest path {}{}",
             world.size.0,
             world.size.1,
             r.cols,
             r.rows,
             r.blocked,
             100.0 * r.obstacle_ratio,
-            r.shortest_path
+            r.shortest_path,
+            match world.movers.len() {
+                0 => String::new(),
+                1 => ", 1 mover".to_string(),
+                n => format!(", {n} movers"),
+            }
         )?;
     }
     Ok(())
