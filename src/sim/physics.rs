@@ -172,13 +172,15 @@ impl Physics {
         let (collision_tx, collisions) = channel();
         let (force_tx, forces) = channel();
         let (tear_tx, tears) = channel();
+        let events = ChannelEventCollector::new(collision_tx, force_tx, tear_tx);
         // The broad phase is otherwise built inside the first step: a scene query (a lidar
-        // scan) at time 0 would see nothing.
-        rapier.detect_collisions(&(), &());
+        // scan) at time 0 would see nothing. A contact at the start pose is reported by the
+        // first step, like any other.
+        rapier.detect_collisions(&(), &events);
         Physics {
             rapier,
             rover,
-            events: ChannelEventCollector::new(collision_tx, force_tx, tear_tx),
+            events,
             collisions,
             _forces: forces,
             _tears: tears,
