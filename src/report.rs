@@ -241,6 +241,21 @@ impl PlannerReport {
 }
 
 impl ExecutionReport {
+    /// The repairs per planner as words, ` (3 by astar, 1 by escape)`, or nothing when there
+    /// were none.
+    pub fn repairs_by_planner(&self) -> String {
+        let by: Vec<String> = self
+            .planner_repairs
+            .iter()
+            .map(|(planner, n)| format!("{n} by {planner}"))
+            .collect();
+        if by.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", by.join(", "))
+        }
+    }
+
     /// The execution part of a drive; `config` holds the settings it ran with.
     pub fn new(trajectory: &Trajectory, config: Option<serde_json::Value>) -> ExecutionReport {
         ExecutionReport {

@@ -16,20 +16,12 @@ use crate::world::World;
 impl LearnerArgs {
     /// The validated config of a planner with these flags applied.
     pub fn config(&self, algo: Algo) -> Result<LearnerConfig> {
-        let mut value = serde_json::to_value(algo.config())?;
-        for item in &self.overrides {
-            let (key, raw) = item
-                .split_once('=')
-                .with_context(|| format!("--set {item}: expected KEY=JSON"))?;
-            let object = value.as_object_mut().context("config is an object")?;
-            if !object.contains_key(key) {
-                let keys: Vec<&String> = object.keys().collect();
-                bail!("--set {item}: unknown hyperparameter `{key}` (known: {keys:?})");
-            }
-            let parsed = serde_json::from_str(raw)
-                .unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
-            object.insert(key.to_string(), parsed);
-        }
+        let value = with_overrides(
+            serde_json::to_value(algo.config())?,
+            &self.overrides,
+            "--set",
+            "hyperparameter",
+        )?;
         let mut config: LearnerConfig =
             serde_json::from_value(value).map_err(|e| anyhow!("--set: invalid value: {e}"))?;
         if let Some(episodes) = self.episodes {
@@ -50,6 +42,31 @@ impl LearnerArgs {
             set: self.overrides.clone(),
         }
     }
+}
+
+/// `value` (a settings object) with every `KEY=JSON` of `items` put in, for the flag `flag`
+/// whose keys are called `what` in errors: each key must exist; a value that is not JSON is
+/// taken as a string.
+pub fn with_overrides(
+    mut value: serde_json::Value,
+    items: &[String],
+    flag: &str,
+    what: &str,
+) -> Result<serde_json::Value> {
+    for item in items {
+        let (key, raw) = item
+            .split_once('=')
+            .with_context(|| format!("{flag} {item}: expected KEY=JSON"))?;
+        let object = value.as_object_mut().context("settings are an object")?;
+        if !object.contains_key(key) {
+            let keys: Vec<&String> = object.keys().collect();
+            bail!("{flag} {item}: unknown {what} `{key}` (known: {keys:?})");
+        }
+        let parsed = serde_json::from_str(raw)
+            .unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
+        object.insert(key.to_string(), parsed);
+    }
+    Ok(value)
 }
 
 /// The world named `name` and its task, with the world's warnings (fast movers) on stderr.

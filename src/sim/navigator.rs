@@ -103,6 +103,63 @@ impl Default for NavigatorConfig {
     }
 }
 
+impl NavigatorConfig {
+    /// Every setting in its range, or which one is not.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("move_time_factor", self.move_time_factor),
+            ("replan_every_s", self.replan_every_s),
+            ("turn_rate", self.turn_rate),
+            ("cluster_gap", self.cluster_gap),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} must be a positive number, got {v}"));
+            }
+        }
+        let non_negative = [
+            ("memory_s", self.memory_s),
+            ("dynamic_tolerance", self.dynamic_tolerance),
+            ("time_slack_steps", self.time_slack_steps),
+            ("stop_distance", self.stop_distance),
+            ("slow_distance", self.slow_distance),
+            ("track_margin", self.track_margin),
+            ("threat_distance", self.threat_distance),
+        ];
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} must be zero or positive, got {v}"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.slow_factor) {
+            return Err(format!(
+                "slow_factor must be in [0, 1], got {}",
+                self.slow_factor
+            ));
+        }
+        if !(0.0..=std::f32::consts::PI).contains(&self.ahead_half_angle) {
+            return Err(format!(
+                "ahead_half_angle must be in [0, pi], got {}",
+                self.ahead_half_angle
+            ));
+        }
+        for (name, v, max) in [
+            ("horizon_steps", self.horizon_steps, 64),
+            ("marked_steps", self.marked_steps, 64),
+            ("velocity_scans", self.velocity_scans, VELOCITY_BASELINE),
+            ("switch_margin_steps", self.switch_margin_steps, 64),
+        ] {
+            if v > max {
+                return Err(format!("{name} must be at most {max}, got {v}"));
+            }
+        }
+        if self.velocity_scans == 0 {
+            return Err("velocity_scans must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
 /// What the rover is allowed to do right now.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

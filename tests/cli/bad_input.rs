@@ -457,3 +457,21 @@ fn a_fast_mover_is_allowed_with_a_warning() {
         stderr(&out)
     );
 }
+
+#[test]
+fn bad_closed_loop_settings_are_one_line_errors() {
+    for (kv, expect) in [
+        ("horizon=8", "--nav horizon=8: unknown setting `horizon`"),
+        (
+            "move_time_factor=0",
+            "--nav: move_time_factor must be a positive number, got 0",
+        ),
+        ("horizon_steps=-1", "--nav: invalid value"),
+        ("slow_factor", "--nav slow_factor: expected KEY=JSON"),
+    ] {
+        assert_refused(
+            &["drive", "--world", "corridor.ron", "--replan", "--nav", kv],
+            expect,
+        );
+    }
+}

@@ -6,7 +6,7 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 
-use crate::cli::config::{load_policy, resolve_world};
+use crate::cli::config::{load_policy, resolve_world, with_overrides};
 use crate::cli::{DriveArgs, DrivePlanner};
 use crate::plan::{DriveSettings, drive_with, plan_path};
 use crate::report::{PlannerReport, Report};
@@ -15,23 +15,18 @@ use crate::viz::{self, LogTarget, Recording};
 
 /// The closed loop's settings with every `--nav KEY=JSON` applied.
 fn navigator_config(overrides: &[String]) -> Result<NavigatorConfig> {
-    let mut value = serde_json::to_value(NavigatorConfig::default())?;
-    for item in overrides {
-        let Some((key, raw)) = item.split_once('=') else {
-            bail!("--nav {item}: expected KEY=JSON");
-        };
-        let Some(object) = value.as_object_mut() else {
-            bail!("--nav: the settings are not an object");
-        };
-        if !object.contains_key(key) {
-            let keys: Vec<&String> = object.keys().collect();
-            bail!("--nav {item}: unknown setting `{key}` (known: {keys:?})");
-        }
-        let parsed = serde_json::from_str(raw)
-            .map_err(|e| anyhow::anyhow!("--nav {item}: not JSON: {e}"))?;
-        object.insert(key.to_string(), parsed);
-    }
-    serde_json::from_value(value).map_err(|e| anyhow::anyhow!("--nav: invalid value: {e}"))
+    let value = with_overrides(
+        serde_json::to_value(NavigatorConfig::default())?,
+        overrides,
+        "--nav",
+        "setting",
+    )?;
+    let config: NavigatorConfig =
+        serde_json::from_value(value).map_err(|e| anyhow::anyhow!("--nav: invalid value: {e}"))?;
+    config
+        .validate()
+        .map_err(|why| anyhow::anyhow!("--nav: {why}"))?;
+    Ok(config)
 }
 
 /// Drives the path of `--planner` on `--world` and prints the report.
@@ -107,19 +102,12 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     )?;
     writeln!(out, "outcome         {}", e.outcome)?;
     writeln!(out, "collisions      {}", e.collisions)?;
-    for c in trajectory.contacts.iter().filter(|c| c.mover.is_none()) {
-        writeln!(
-            out,
-            "  at {:7.2} s   ({:.2}, {:.2}) {}",
-            c.t,
-            c.x,
-            c.y,
-            c.what()
-        )?;
-    }
-    if let Some(clearance) = e.min_mover_clearance_m {
-        writeln!(out, "mover contacts  {}", e.mover_collisions)?;
-        for c in trajectory.contacts.iter().filter(|c| c.mover.is_some()) {
+    let list = |out: &mut std::io::StdoutLock, with_mover: bool| -> std::io::Result<()> {
+        for c in trajectory
+            .contacts
+            .iter()
+            .filter(|c| c.mover.is_some() == with_mover)
+        {
             writeln!(
                 out,
                 "  at {:7.2} s   ({:.2}, {:.2}) {}",
@@ -129,23 +117,20 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
                 c.what()
             )?;
         }
+        Ok(())
+    };
+    list(&mut out, false)?;
+    if let Some(clearance) = e.min_mover_clearance_m {
+        writeln!(out, "mover contacts  {}", e.mover_collisions)?;
+        list(&mut out, true)?;
         writeln!(out, "closest mover   {clearance:.3} m")?;
     }
     if args.replan {
-        let by: Vec<String> = e
-            .planner_repairs
-            .iter()
-            .map(|(planner, n)| format!("{n} by {planner}"))
-            .collect();
         writeln!(
             out,
             "replans         {}{}",
             e.replans,
-            if by.is_empty() {
-                String::new()
-            } else {
-                format!(" ({})", by.join(", "))
-            }
+            e.repairs_by_planner()
         )?;
         writeln!(out, "stopped         {:.2} s", e.stopped_seconds)?;
         if let Some(policy) = &policy

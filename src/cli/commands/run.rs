@@ -271,21 +271,12 @@ fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
             e.outcome, e.collisions, e.sim_seconds, e.distance_m, e.max_cross_track_m
         )?;
         if let Some(clearance) = e.min_mover_clearance_m {
-            let by: Vec<String> = e
-                .planner_repairs
-                .iter()
-                .map(|(planner, n)| format!("{n} by {planner}"))
-                .collect();
             writeln!(
                 out,
                 "movers     {} mover collisions, closest {clearance:.2} m, {} replans{}, stopped {:.1} s",
                 e.mover_collisions,
                 e.replans,
-                if by.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", by.join(", "))
-                },
+                e.repairs_by_planner(),
                 e.stopped_seconds
             )?;
         }
