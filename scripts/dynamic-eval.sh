@@ -8,8 +8,8 @@
 #
 # Environment: SEEDS (50), ALGOS (iddqn), JOBS (cores), ROVER_SIM (a built binary; default:
 # cargo build --release). Flags after `--` go to `rover-sim eval` (e.g. `--resume` to keep the
-# runs an interrupted benchmark finished). About 35 minutes on 2 cores with the defaults, most
-# of it training (the drives take seconds).
+# runs an interrupted benchmark finished). About 9 minutes on 2 cores with the defaults (105 of
+# the 200 runs took 4 min 25 s), nearly all of it training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
