@@ -143,3 +143,28 @@ fn blind_a_star_runs_into_a_crossing_walker_and_the_closed_loop_does_not() {
         "the walker should meet the blind rover in some seeds, met it in {blind_hits} of 10"
     );
 }
+
+#[test]
+fn a_bouncing_mover_turns_back_at_the_arena_wall_in_the_physics_world() {
+    let world = field(
+        vec![],
+        vec![Mover {
+            shape: MoverShape::Circle { radius: 0.3 },
+            start: Some((9.0, 3.5)),
+            behaviour: Behaviour::Bounce {
+                velocity: (1.0, 0.0),
+            },
+        }],
+    );
+    let mut physics = Physics::new(&world, &PhysicsConfig::default(), 0);
+    let mut max_x = 0.0f32;
+    // 4 s: 2.7 s to the wall at x = 12 (the disc's centre stops at 11.7), then 1.3 s back.
+    for _ in 0..240 {
+        physics.step(rover_sim::sim::WheelCommand::STOP);
+        max_x = max_x.max(physics.mover_poses().next().unwrap().x);
+    }
+    let p = physics.mover_poses().next().unwrap();
+    assert!(max_x <= 11.7 + 0.02, "went into the wall: {max_x}");
+    assert!((p.x - 10.4).abs() < 0.05, "{p:?}");
+    assert!((p.y - 3.5).abs() < 1e-4, "{p:?}");
+}
