@@ -574,7 +574,7 @@ impl<'a> Navigator<'a> {
     fn predict(&mut self, t: f64) {
         let n = self.seen.len();
         let horizon = self.config.horizon_steps;
-        self.occupancy = Occupancy::new(n, horizon);
+        self.occupancy.clear();
         let memory = self.config.memory_s as f64;
         for i in 0..n {
             if t - self.seen[i] <= memory {
@@ -728,7 +728,26 @@ impl<'a> Navigator<'a> {
         {
             return None;
         }
-        self.plan = cells.clone();
+        Some(self.adopt(t, here, position, cells, timed, planner, reason))
+    }
+
+    /// Follows `cells` (made as `timed`, with its waits, by `planner`) from now on, records
+    /// the repair and returns its waypoints: from the rover's position through the cells'
+    /// centres, then to the goal point unless the path is an escape (which stops at its end).
+    #[allow(clippy::too_many_arguments)]
+    fn adopt(
+        &mut self,
+        t: f64,
+        here: Cell,
+        position: Vector,
+        cells: Vec<Cell>,
+        timed: Vec<Cell>,
+        planner: String,
+        reason: ReplanReason,
+    ) -> Waypoints {
+        let centres = self.centres_after_here(&cells, position);
+        let end = (reason != ReplanReason::Escape).then_some(self.goal_point);
+        self.plan = cells;
         self.progress = 0;
         self.perception.replans.push(Replan {
             t,
@@ -737,11 +756,7 @@ impl<'a> Navigator<'a> {
             planner,
             reason,
         });
-        Some(Waypoints::from_points(
-            std::iter::once(position)
-                .chain(self.centres_after_here(&cells, position))
-                .chain([self.goal_point]),
-        ))
+        Waypoints::from_points(std::iter::once(position).chain(centres).chain(end))
     }
 
     /// Drives to the nearest cell (breadth-first over the static grid's free cells not
@@ -810,17 +825,15 @@ impl<'a> Navigator<'a> {
         }
         cells.reverse();
         self.escaping = true;
-        self.plan = cells.clone();
-        self.progress = 0;
-        self.perception.replans.push(Replan {
+        let timed = cells.clone();
+        Some(self.adopt(
             t,
-            from: here,
-            cells: cells.clone(),
-            planner: "escape".to_string(),
-            reason: ReplanReason::Escape,
-        });
-        Some(Waypoints::from_points(
-            std::iter::once(position).chain(self.centres_after_here(&cells, position)),
+            here,
+            position,
+            cells,
+            timed,
+            "escape".to_string(),
+            ReplanReason::Escape,
         ))
     }
 

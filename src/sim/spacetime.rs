@@ -30,6 +30,11 @@ impl Occupancy {
         }
     }
 
+    /// Nothing occupied again (the memory is kept).
+    pub fn clear(&mut self) {
+        self.occupied.fill(false);
+    }
+
     /// The steps predicted.
     pub fn horizon(&self) -> usize {
         self.horizon
