@@ -176,6 +176,10 @@ pub enum WorldProblem {
         /// The names of the bundled worlds.
         bundled: String,
     },
+    /// A `gen:` name that is malformed, names a set where one world is wanted, or whose
+    /// generator found no solvable layout.
+    #[error("{0}")]
+    Generator(String),
 }
 
 /// A policy file that cannot be used.

@@ -12,6 +12,7 @@ pub mod cli;
 pub mod env;
 pub mod error;
 pub mod eval;
+pub mod generate;
 pub mod grid;
 pub mod palette;
 pub mod plan;

@@ -50,6 +50,57 @@ pub enum Command {
     Plan(PlanArgs),
     /// Train every (world, planner, seed) in parallel; write results, tables and figures.
     Eval(EvalArgs),
+    /// Generate a world (rocks, orchard, maze, rooms or mixed) from a seed and print or save it.
+    Gen(GenArgs),
+}
+
+/// `rover-sim gen`: a seeded world in the ordinary RON format, solvable (start and goal at
+/// least the grid's width in moves apart) and the same bytes for the same arguments.
+/// Anywhere a world is accepted, `gen:KIND:S` names the world this prints with the default
+/// options, and `gen:KIND:A..B` the set of seeds A to B-1. Seeds from 1000000 up are kept for
+/// held-out tests: train below them.
+#[derive(Debug, Args)]
+pub struct GenArgs {
+    /// The generator.
+    #[arg(value_enum)]
+    pub kind: crate::generate::GenKind,
+    /// Seed of the layout, start and goal.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Arena size in metres, WxH.
+    #[arg(long, value_name = "WxH", default_value = "30x30", value_parser = parse_size)]
+    pub size: (f32, f32),
+    /// Planner grid in cells, CxR.
+    #[arg(long, value_name = "CxR", default_value = "30x30", value_parser = parse_cells)]
+    pub cells: (usize, usize),
+    /// How much is obstacle, 0 to 1 (per kind: rocks, share of cells blocked, 0.22; orchard,
+    /// share of tree positions planted, 0.9; maze, share of a perfect maze's walls kept, 0.9;
+    /// rooms, share of walls between rooms without an extra doorway, 0.5).
+    #[arg(long)]
+    pub density: Option<f32>,
+    /// Write the world to FILE (atomically) instead of printing it.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+fn parse_pair<T: std::str::FromStr>(text: &str, what: &str) -> Result<(T, T), String> {
+    let (a, b) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{what} is WxH, e.g. 30x30, got `{text}`"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<T>()
+            .map_err(|_| format!("{what}: `{v}` is not a number"))
+    };
+    Ok((parse(a)?, parse(b)?))
+}
+
+fn parse_size(text: &str) -> Result<(f32, f32), String> {
+    parse_pair(text, "--size")
+}
+
+fn parse_cells(text: &str) -> Result<(usize, usize), String> {
+    parse_pair(text, "--cells")
 }
 
 /// Which planner and how to train it: shared by `train`, `run` and `eval`.

@@ -2,7 +2,7 @@
 //! and Ctrl-C (`progress`), and one file per subcommand (`commands`). Only this module and
 //! `eval` see every part of the product; nothing imports `cli`.
 pub use args::{
-    Cli, Command, DriveArgs, DrivePlanner, EvalArgs, EvalCommand, EvalMergeArgs, GridArgs,
+    Cli, Command, DriveArgs, DrivePlanner, EvalArgs, EvalCommand, EvalMergeArgs, GenArgs, GridArgs,
     LearnerArgs, PlanArgs, RunArgs, TrainArgs,
 };
 
@@ -33,6 +33,7 @@ pub fn run() -> Result<()> {
         Command::Train(args) => commands::train::train(&args),
         Command::Plan(args) => commands::plan::plan(&args),
         Command::Eval(args) => commands::eval::eval(&args),
+        Command::Gen(args) => commands::gen_world::gen_world(&args),
     };
     // What stdout still buffers is written now, so that a full disk is an error, not lost.
     let flushed = std::io::stdout().flush().context("cannot write to stdout");

@@ -1,0 +1,480 @@
+//! The four layouts a generator draws: obstacles in metres from a seeded random stream.
+//! Walls are boxes over whole cells, inset a little so they block only the cells they cover;
+//! passages are wide enough that the rover's growth on the grid leaves them open.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rapier2d::parry::math::Vector;
+use rapier2d::parry::transformation::convex_hull;
+
+use super::{GenKind, GenOptions};
+use crate::world::{Obstacle, RoverSpec};
+
+/// A concrete layout (what `mixed` resolves to).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// See [`GenKind::Rocks`].
+    Rocks,
+    /// See [`GenKind::Orchard`].
+    Orchard,
+    /// See [`GenKind::Maze`].
+    Maze,
+    /// See [`GenKind::Rooms`].
+    Rooms,
+}
+
+impl Layout {
+    /// The four layouts, in the order `mixed` draws from.
+    pub const ALL: [Layout; 4] = [Layout::Rocks, Layout::Orchard, Layout::Maze, Layout::Rooms];
+
+    /// The layout of a kind other than `mixed`.
+    pub(super) fn of(kind: GenKind) -> Layout {
+        match kind {
+            GenKind::Orchard => Layout::Orchard,
+            GenKind::Maze => Layout::Maze,
+            GenKind::Rooms => Layout::Rooms,
+            GenKind::Rocks | GenKind::Mixed => Layout::Rocks,
+        }
+    }
+
+    /// The kind that names this layout.
+    pub fn kind(self) -> GenKind {
+        match self {
+            Layout::Rocks => GenKind::Rocks,
+            Layout::Orchard => GenKind::Orchard,
+            Layout::Maze => GenKind::Maze,
+            Layout::Rooms => GenKind::Rooms,
+        }
+    }
+
+    /// The obstacles of one draw.
+    pub(super) fn draw(self, frame: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+        match self {
+            Layout::Rocks => rocks(frame, density, rng),
+            Layout::Orchard => orchard(frame, density, rng),
+            Layout::Maze => maze(frame, density, rng),
+            Layout::Rooms => rooms(frame, density, rng),
+        }
+    }
+}
+
+/// The arena as the layouts see it: cells, their size and how wide a passage must be.
+pub(super) struct Frame {
+    cols: usize,
+    rows: usize,
+    cw: f32,
+    ch: f32,
+    /// Cells a passage needs across so that at least one stays free after growth.
+    passage: usize,
+}
+
+impl Frame {
+    pub(super) fn new(options: &GenOptions) -> Frame {
+        let (cols, rows) = options.cells;
+        let (cw, ch) = (options.size.0 / cols as f32, options.size.1 / rows as f32);
+        let cell = cw.min(ch);
+        // The grid grows obstacles by what the rover's clearance exceeds half a cell
+        // (docs/world-format.md); a wall inset by `inset` then blocks `grow` cells beyond it.
+        let rover = RoverSpec::default();
+        let inflation = (rover.radius + rover.margin - 0.5 * cell).max(0.0);
+        let grow = if inflation <= Frame::inset(cell) {
+            0
+        } else {
+            ((inflation - Frame::inset(cell)) / cell).ceil() as usize
+        };
+        Frame {
+            cols,
+            rows,
+            cw,
+            ch,
+            passage: 1 + 2 * grow,
+        }
+    }
+
+    fn inset(cell: f32) -> f32 {
+        0.05 * cell
+    }
+
+    /// A box over cells `c0..=c1` x `r0..=r1`, inset so that it overlaps no other cell.
+    fn cell_box(&self, (c0, c1): (usize, usize), (r0, r1): (usize, usize)) -> Obstacle {
+        let inset = Frame::inset(self.cw.min(self.ch));
+        Obstacle::Box {
+            center: (
+                0.5 * (c0 + c1 + 1) as f32 * self.cw,
+                0.5 * (r0 + r1 + 1) as f32 * self.ch,
+            ),
+            half_extents: (
+                0.5 * (c1 - c0 + 1) as f32 * self.cw - inset,
+                0.5 * (r1 - r0 + 1) as f32 * self.ch - inset,
+            ),
+            angle: 0.0,
+        }
+    }
+
+    /// Boxes covering exactly the `true` cells of a cols x rows wall map: runs along rows
+    /// where they are longer than one cell, along columns otherwise.
+    fn wall_boxes(&self, wall: &[bool]) -> Vec<Obstacle> {
+        let (cols, rows) = (self.cols, self.rows);
+        let mut covered = vec![false; wall.len()];
+        let open =
+            |c: usize, r: usize, covered: &[bool]| wall[r * cols + c] && !covered[r * cols + c];
+        let mut boxes = Vec::new();
+        for r in 0..rows {
+            for c in 0..cols {
+                if !open(c, r, &covered) {
+                    continue;
+                }
+                let mut c1 = c;
+                while c1 + 1 < cols && open(c1 + 1, r, &covered) {
+                    c1 += 1;
+                }
+                let mut r1 = r;
+                if c1 == c {
+                    while r1 + 1 < rows && open(c, r1 + 1, &covered) {
+                        r1 += 1;
+                    }
+                }
+                for rr in r..=r1 {
+                    for cc in c..=c1 {
+                        covered[rr * cols + cc] = true;
+                    }
+                }
+                boxes.push(self.cell_box((c, c1), (r, r1)));
+            }
+        }
+        boxes
+    }
+}
+
+/// Convex rocks (polygons of 5 to 9 hull points) and round boulders, mostly small, until
+/// about `density` of the cells are covered.
+fn rocks(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+    let (width, height) = (f.cols as f32 * f.cw, f.rows as f32 * f.ch);
+    let cell = f.cw.min(f.ch);
+    let target = (density * (f.cols * f.rows) as f32) as usize;
+    let mut covered = vec![false; f.cols * f.rows];
+    let mut count = 0;
+    let mut obstacles = Vec::new();
+    while count < target && obstacles.len() < 4 * f.cols * f.rows {
+        let u: f32 = rng.random();
+        let r = cell * (0.35 + 1.4 * u * u);
+        let (x, y) = (
+            rng.random_range(r..(width - r).max(r + 1e-3)),
+            rng.random_range(r..(height - r).max(r + 1e-3)),
+        );
+        let obstacle = if rng.random_bool(0.3) {
+            Obstacle::Circle {
+                center: (x, y),
+                radius: r,
+            }
+        } else {
+            let n = rng.random_range(5..=9);
+            let (sx, sy) = (rng.random_range(0.6..1.0f32), rng.random_range(0.6..1.0f32));
+            let turn: f32 = rng.random_range(0.0..std::f32::consts::TAU);
+            let points: Vec<Vector> = (0..n)
+                .map(|k| {
+                    let a =
+                        (k as f32 + rng.random_range(-0.3..0.3)) * std::f32::consts::TAU / n as f32;
+                    let rr = r * rng.random_range(0.7..1.0f32);
+                    let (px, py) = (rr * sx * a.cos(), rr * sy * a.sin());
+                    let (c, s) = (turn.cos(), turn.sin());
+                    // Millimetres before the hull, so the hull is convex in the numbers written.
+                    Vector::new(
+                        super::round3(x + c * px - s * py),
+                        super::round3(y + s * px + c * py),
+                    )
+                })
+                .collect();
+            let hull = convex_hull(&points);
+            if hull.len() < 3 {
+                continue;
+            }
+            Obstacle::Polygon {
+                points: hull.iter().map(|p| (p.x, p.y)).collect(),
+            }
+        };
+        // Coverage estimate: cells whose centre lies within the rock's reach plus half a cell.
+        let reach = 0.85 * r + 0.5 * cell;
+        let cells = |lo: f32, hi: f32, size: f32, n: usize| {
+            ((lo / size).floor().max(0.0) as usize)..((hi / size).ceil().min(n as f32) as usize)
+        };
+        for row in cells(y - reach, y + reach, f.ch, f.rows) {
+            for col in cells(x - reach, x + reach, f.cw, f.cols) {
+                let (cx, cy) = ((col as f32 + 0.5) * f.cw, (row as f32 + 0.5) * f.ch);
+                let i = row * f.cols + col;
+                if !covered[i] && (cx - x).hypot(cy - y) < reach {
+                    covered[i] = true;
+                    count += 1;
+                }
+            }
+        }
+        obstacles.push(obstacle);
+    }
+    obstacles
+}
+
+/// Rows of round trees (along x or y), a headland at each end, `density` of the tree
+/// positions planted, and one or two cross aisles through every row.
+fn orchard(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+    let along_x = rng.random_bool(0.5);
+    let cell = f.cw.min(f.ch);
+    let (length, across) = if along_x {
+        (f.cols as f32 * f.cw, f.rows as f32 * f.ch)
+    } else {
+        (f.rows as f32 * f.ch, f.cols as f32 * f.cw)
+    };
+    let spacing = cell * rng.random_range((f.passage + 2)..=(f.passage + 3)) as f32;
+    // Canopies overlap along a row: gaps come from missing trees and aisles only.
+    let step = cell * rng.random_range(0.8..1.05f32);
+    let rows = ((across - 2.0 * cell) / spacing).floor().max(1.0) as usize;
+    let first = 0.5 * (across - (rows - 1) as f32 * spacing);
+    let aisles: Vec<f32> = (0..rng.random_range(1..=2))
+        .map(|_| rng.random_range(0.25 * length..0.75 * length))
+        .collect();
+    let aisle_half = 0.5 * (f.passage as f32 + 1.5) * cell;
+    let mut trees = Vec::new();
+    for k in 0..rows {
+        // On a cell's centre line, so that a row blocks one cell across.
+        let v = ((first + k as f32 * spacing) / cell).floor() * cell + 0.5 * cell;
+        let start = cell * rng.random_range(2.0..4.0f32);
+        let end = length - cell * rng.random_range(2.0..4.0f32);
+        let mut u = start;
+        while u < end {
+            let in_aisle = aisles.iter().any(|a| (u - a).abs() < aisle_half);
+            if !in_aisle && rng.random::<f32>() < density {
+                let radius = cell * rng.random_range(0.3..0.45f32);
+                let (du, dv) = (
+                    rng.random_range(-0.08..0.08f32) * cell,
+                    rng.random_range(-0.08..0.08f32) * cell,
+                );
+                let (a, b) = (u + du, v + dv);
+                let center = if along_x { (a, b) } else { (b, a) };
+                trees.push(Obstacle::Circle { center, radius });
+            }
+            u += step;
+        }
+    }
+    trees
+}
+
+/// A maze on a lattice of passages one passage wide, walls one cell thick: a random
+/// depth-first spanning tree, then `1 - density` of the remaining walls knocked out for loops.
+fn maze(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+    let pitch = f.passage + 1;
+    let (nx, ny) = ((f.cols + 1) / pitch, (f.rows + 1) / pitch);
+    if nx < 2 || ny < 2 {
+        return Vec::new();
+    }
+    let (cols, rows) = (f.cols, f.rows);
+    let mut wall = vec![false; cols * rows];
+    for i in 0..nx - 1 {
+        let c = i * pitch + f.passage;
+        for r in 0..rows {
+            wall[r * cols + c] = true;
+        }
+    }
+    for j in 0..ny - 1 {
+        let r = j * pitch + f.passage;
+        for c in 0..cols {
+            wall[r * cols + c] = true;
+        }
+    }
+    // Lattice edges: (i, j, horizontal) joins (i, j)-(i+1, j); vertical joins (i, j)-(i, j+1).
+    // The last lattice cell of a row or column also takes the cells left over at the edge.
+    let span = |i: usize, n: usize, cells: usize| {
+        if i + 1 == n {
+            cells - i * pitch
+        } else {
+            f.passage
+        }
+    };
+    let open_edge = |wall: &mut Vec<bool>, i: usize, j: usize, horizontal: bool| {
+        let across = if horizontal {
+            span(j, ny, rows)
+        } else {
+            span(i, nx, cols)
+        };
+        for k in 0..across {
+            let (c, r) = if horizontal {
+                (i * pitch + f.passage, j * pitch + k)
+            } else {
+                (i * pitch + k, j * pitch + f.passage)
+            };
+            wall[r * cols + c] = false;
+        }
+    };
+    let mut seen = vec![false; nx * ny];
+    let mut stack = vec![(rng.random_range(0..nx), rng.random_range(0..ny))];
+    seen[stack[0].1 * nx + stack[0].0] = true;
+    let mut closed: Vec<(usize, usize, bool)> = Vec::new();
+    while let Some(&(i, j)) = stack.last() {
+        let mut options = Vec::with_capacity(4);
+        if i + 1 < nx && !seen[j * nx + i + 1] {
+            options.push((i + 1, j, (i, j, true)));
+        }
+        if i > 0 && !seen[j * nx + i - 1] {
+            options.push((i - 1, j, (i - 1, j, true)));
+        }
+        if j + 1 < ny && !seen[(j + 1) * nx + i] {
+            options.push((i, j + 1, (i, j, false)));
+        }
+        if j > 0 && !seen[(j - 1) * nx + i] {
+            options.push((i, j - 1, (i, j - 1, false)));
+        }
+        if options.is_empty() {
+            stack.pop();
+            continue;
+        }
+        let (ni, nj, (ei, ej, h)) = options[rng.random_range(0..options.len())];
+        open_edge(&mut wall, ei, ej, h);
+        seen[nj * nx + ni] = true;
+        stack.push((ni, nj));
+    }
+    for j in 0..ny {
+        for i in 0..nx {
+            for h in [true, false] {
+                let inside = if h { i + 1 < nx } else { j + 1 < ny };
+                let r = if h { j * pitch } else { j * pitch + f.passage };
+                let c = if h { i * pitch + f.passage } else { i * pitch };
+                if inside && wall[r * cols + c] {
+                    closed.push((i, j, h));
+                }
+            }
+        }
+    }
+    for (i, j, h) in closed {
+        if rng.random::<f32>() >= density {
+            open_edge(&mut wall, i, j, h);
+        }
+    }
+    f.wall_boxes(&wall)
+}
+
+/// Rooms between wall lines one cell thick, joined by doorways one passage wide (a random
+/// spanning tree of doors, plus extra doors on `1 - density` of the other walls), with a
+/// table or a pillar in some rooms.
+fn rooms(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+    let min_room = (f.passage + 4).max(5);
+    let splits = |n: usize, rng: &mut ChaCha8Rng| -> Vec<usize> {
+        let most = ((n + 1) / (min_room + 1)).max(1);
+        let parts = if most >= 2 {
+            rng.random_range(2..=most.min(5))
+        } else {
+            1
+        };
+        (1..parts)
+            .map(|k| {
+                let at = (k * n) / parts;
+                let jitter = rng.random_range(-1..=1i32);
+                (at as i32 + jitter).clamp(1, n as i32 - 2) as usize
+            })
+            .collect()
+    };
+    let xs = splits(f.cols, rng);
+    let ys = splits(f.rows, rng);
+    let (cols, rows) = (f.cols, f.rows);
+    let mut wall = vec![false; cols * rows];
+    for &c in &xs {
+        for r in 0..rows {
+            wall[r * cols + c] = true;
+        }
+    }
+    for &r in &ys {
+        for c in 0..cols {
+            wall[r * cols + c] = true;
+        }
+    }
+    // Room (i, j) spans the cells between consecutive wall lines.
+    let bounds = |lines: &[usize], n: usize, i: usize| -> (usize, usize) {
+        let lo = if i == 0 { 0 } else { lines[i - 1] + 1 };
+        let hi = if i == lines.len() {
+            n - 1
+        } else {
+            lines[i] - 1
+        };
+        (lo, hi)
+    };
+    let (nx, ny) = (xs.len() + 1, ys.len() + 1);
+    let door =
+        |wall: &mut Vec<bool>, rng: &mut ChaCha8Rng, i: usize, j: usize, horizontal: bool| {
+            // horizontal: through the wall column between rooms (i, j) and (i+1, j).
+            let (lo, hi) = if horizontal {
+                bounds(&ys, rows, j)
+            } else {
+                bounds(&xs, cols, i)
+            };
+            let span = hi + 1 - lo;
+            let width = f.passage.min(span);
+            let offset = lo + rng.random_range(0..=span - width);
+            for k in offset..offset + width {
+                let (c, r) = if horizontal { (xs[i], k) } else { (k, ys[j]) };
+                wall[r * cols + c] = false;
+            }
+        };
+    let mut edges: Vec<(usize, usize, bool)> = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            if i + 1 < nx {
+                edges.push((i, j, true));
+            }
+            if j + 1 < ny {
+                edges.push((i, j, false));
+            }
+        }
+    }
+    // A random spanning tree of doors (Kruskal over shuffled edges), then extra doors.
+    let mut parent: Vec<usize> = (0..nx * ny).collect();
+    fn root(parent: &mut [usize], mut a: usize) -> usize {
+        while parent[a] != a {
+            parent[a] = parent[parent[a]];
+            a = parent[a];
+        }
+        a
+    }
+    for k in (1..edges.len()).rev() {
+        edges.swap(k, rng.random_range(0..=k));
+    }
+    for (i, j, h) in edges {
+        let (a, b) = (
+            j * nx + i,
+            if h { j * nx + i + 1 } else { (j + 1) * nx + i },
+        );
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        if ra != rb {
+            parent[ra] = rb;
+            door(&mut wall, rng, i, j, h);
+        } else if rng.random::<f32>() >= density {
+            door(&mut wall, rng, i, j, h);
+        }
+    }
+    let mut obstacles = f.wall_boxes(&wall);
+    let clear = f.passage + 1;
+    for j in 0..ny {
+        for i in 0..nx {
+            let (c0, c1) = bounds(&xs, cols, i);
+            let (r0, r1) = bounds(&ys, rows, j);
+            if c1 < c0 + 2 * clear + 1 || r1 < r0 + 2 * clear + 1 || !rng.random_bool(0.5) {
+                continue;
+            }
+            let c = rng.random_range(c0 + clear..=c1 - clear);
+            let r = rng.random_range(r0 + clear..=r1 - clear);
+            let (x, y) = ((c as f32 + 0.5) * f.cw, (r as f32 + 0.5) * f.ch);
+            obstacles.push(if rng.random_bool(0.5) {
+                Obstacle::Box {
+                    center: (x, y),
+                    half_extents: (
+                        f.cw * rng.random_range(0.4..1.2f32),
+                        f.ch * rng.random_range(0.3..0.8f32),
+                    ),
+                    angle: rng.random_range(-0.4..0.4f32),
+                }
+            } else {
+                Obstacle::Circle {
+                    center: (x, y),
+                    radius: f.cw.min(f.ch) * rng.random_range(0.3..0.6f32),
+                }
+            });
+        }
+    }
+    obstacles
+}

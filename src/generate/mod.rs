@@ -1,0 +1,426 @@
+//! Seeded world generators: `rocks`, `orchard`, `maze`, `rooms` and `mixed` write ordinary
+//! worlds (boxes, circles and convex polygons, not cells) whose rasterised grid is solvable
+//! with start and goal far apart; the `gen:KIND:S` and `gen:KIND:A..B` world names; and the
+//! seed ranges (training below [`TEST_SEEDS_FROM`], held-out tests from it on).
+//! The same kind, seed and options always give the same world, byte for byte.
+
+pub use layouts::Layout;
+pub use names::{GenSeeds, MAX_SET_SIZE, WorldName, expand_world_set, parse_gen_name};
+
+mod layouts;
+mod names;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::grid::{Cell, OccupancyGrid, Task};
+use crate::world::{GridSize, Obstacle, RoverSpec, World};
+
+/// Seeds from here on are the held-out test range: train below it, report on it.
+pub const TEST_SEEDS_FROM: u64 = 1_000_000;
+/// Layouts drawn per world before a generator gives up on a seed (a drawn layout whose grid
+/// is not solvable, or has no start and goal far enough apart, is drawn again).
+const ATTEMPTS: u64 = 64;
+
+/// The generator families.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GenKind {
+    /// Scattered convex rocks and round boulders.
+    Rocks,
+    /// Rows of trees with gaps, a few missing trees and cross aisles.
+    Orchard,
+    /// A maze of box walls; corridors stay passable after the rover's growth.
+    Maze,
+    /// Rooms walled by boxes with doorways, some furniture inside.
+    Rooms,
+    /// One of the four, chosen by the seed.
+    Mixed,
+}
+
+impl GenKind {
+    /// Every kind, `mixed` last.
+    pub const ALL: [GenKind; 5] = [
+        GenKind::Rocks,
+        GenKind::Orchard,
+        GenKind::Maze,
+        GenKind::Rooms,
+        GenKind::Mixed,
+    ];
+
+    /// The lowercase name used on the command line and in `gen:` names.
+    pub fn name(self) -> &'static str {
+        match self {
+            GenKind::Rocks => "rocks",
+            GenKind::Orchard => "orchard",
+            GenKind::Maze => "maze",
+            GenKind::Rooms => "rooms",
+            GenKind::Mixed => "mixed",
+        }
+    }
+
+    /// The kind of a lowercase name.
+    pub fn from_name(name: &str) -> Option<GenKind> {
+        GenKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// The default `--density` (its meaning depends on the kind: see [`GenOptions::density`]).
+    pub fn default_density(self) -> f32 {
+        match self {
+            GenKind::Rocks => 0.22,
+            GenKind::Orchard => 0.9,
+            GenKind::Maze => 0.9,
+            GenKind::Rooms => 0.5,
+            GenKind::Mixed => f32::NAN,
+        }
+    }
+}
+
+impl std::fmt::Display for GenKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Size, grid and density of a generated world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GenOptions {
+    /// Arena width and height, m (default 30 x 30).
+    pub size: (f32, f32),
+    /// Planner grid, cells (default 30 x 30).
+    pub cells: (usize, usize),
+    /// How much of the world is obstacle, in [0, 1]; `None` takes the kind's default.
+    /// rocks: share of the cells blocked (0.22); orchard: share of the tree positions planted
+    /// (0.9); maze: share of the walls a perfect maze has that are kept (0.9; fewer walls
+    /// make loops); rooms: share of the walls between rooms that get no extra doorway (0.5).
+    pub density: Option<f32>,
+}
+
+impl Default for GenOptions {
+    fn default() -> Self {
+        Self {
+            size: (30.0, 30.0),
+            cells: (30, 30),
+            density: None,
+        }
+    }
+}
+
+impl GenOptions {
+    /// Checks the options; the message names the bad one.
+    pub fn validate(&self) -> Result<(), String> {
+        let (w, h) = self.size;
+        if !(w.is_finite()
+            && h.is_finite()
+            && (4.0..=1000.0).contains(&w)
+            && (4.0..=1000.0).contains(&h))
+        {
+            return Err(format!(
+                "--size must be between 4x4 and 1000x1000 m, got {w}x{h}"
+            ));
+        }
+        let (c, r) = self.cells;
+        if !(8..=256).contains(&c) || !(8..=256).contains(&r) {
+            return Err(format!(
+                "--cells must be between 8x8 and 256x256, got {c}x{r}"
+            ));
+        }
+        let rover = RoverSpec::default();
+        let cell = (w / c as f32).min(h / r as f32);
+        if cell < 0.25 * rover.radius {
+            return Err(format!(
+                "--cells {c}x{r} on {w}x{h} m gives {cell:.3} m cells, too fine for the {:.2} m rover (at least {:.3} m)",
+                rover.radius,
+                0.25 * rover.radius
+            ));
+        }
+        if cell > 4.0 * (rover.radius + rover.margin) * 2.0 {
+            return Err(format!(
+                "--cells {c}x{r} on {w}x{h} m gives {cell:.2} m cells, far coarser than the rover (at most {:.2} m)",
+                8.0 * (rover.radius + rover.margin)
+            ));
+        }
+        if let Some(d) = self.density
+            && !(d.is_finite() && (0.0..=1.0).contains(&d))
+        {
+            return Err(format!("--density must be between 0 and 1, got {d}"));
+        }
+        Ok(())
+    }
+}
+
+/// Why no world came out.
+#[derive(Debug, thiserror::Error)]
+pub enum GenError {
+    /// The options are out of range.
+    #[error("{0}")]
+    BadOptions(String),
+    /// Every layout drawn for the seed failed the solvability check.
+    #[error(
+        "gen {kind} --seed {seed}: no solvable layout in {ATTEMPTS} draws (start and goal at least {min_moves} moves apart); try a lower --density or a larger --cells"
+    )]
+    Unsolvable {
+        /// The kind.
+        kind: GenKind,
+        /// The seed.
+        seed: u64,
+        /// The shortest path asked for between start and goal.
+        min_moves: usize,
+    },
+}
+
+/// A generated world and what produced it.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// The world (valid, solvable).
+    pub world: World,
+    /// The layout drawn (for `mixed`, the kind the seed chose).
+    pub layout: Layout,
+    /// Moves of the A* path between its start and goal.
+    pub shortest_moves: usize,
+}
+
+/// The world of `kind` and `seed` under `options`: the same arguments give the same world.
+pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Generated, GenError> {
+    options.validate().map_err(GenError::BadOptions)?;
+    let min_moves = options.cells.0;
+    for attempt in 0..ATTEMPTS {
+        let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(kind, seed, attempt));
+        let layout = match kind {
+            GenKind::Mixed => Layout::ALL[rng.random_range(0..Layout::ALL.len())],
+            other => Layout::of(other),
+        };
+        let density = options
+            .density
+            .unwrap_or_else(|| layout.kind().default_density());
+        let frame = layouts::Frame::new(options);
+        let obstacles = layout.draw(&frame, density, &mut rng);
+        let mut world = World {
+            name: format!("gen-{}-{seed}", kind.name()),
+            size: options.size,
+            grid: GridSize {
+                cols: options.cells.0,
+                rows: options.cells.1,
+            },
+            start: (0.0, 0.0),
+            goal: (0.0, 0.0),
+            start_heading: 0.0,
+            rover: RoverSpec::default(),
+            obstacles: obstacles.into_iter().map(round_obstacle).collect(),
+            movers: Vec::new(),
+        };
+        let grid = OccupancyGrid::from_world(&world);
+        let Some((start, goal)) = pick_endpoints(&grid, min_moves, &mut rng) else {
+            continue;
+        };
+        world.start = grid.cell_center(start);
+        world.goal = grid.cell_center(goal);
+        world.start_heading = round3(rng.random_range(-3.0..3.0f32));
+        if world.validate().is_err() {
+            continue;
+        }
+        if let Ok(task) = Task::new(&world) {
+            return Ok(Generated {
+                shortest_moves: task.shortest_moves(),
+                world,
+                layout,
+            });
+        }
+    }
+    Err(GenError::Unsolvable {
+        kind,
+        seed,
+        min_moves,
+    })
+}
+
+/// The RON text of a generated world, with a header saying how to make it again.
+pub fn to_ron(generated: &Generated, kind: GenKind, seed: u64, options: &GenOptions) -> String {
+    let pretty = ron::ser::PrettyConfig::new()
+        .struct_names(true)
+        .depth_limit(3)
+        .indentor("    ".to_string());
+    let body = ron::ser::to_string_pretty(&generated.world, pretty)
+        .unwrap_or_else(|e| format!("// cannot serialise: {e}"));
+    let density = options
+        .density
+        .map_or(String::new(), |d| format!(" --density {d}"));
+    format!(
+        "// {}: generated by `rover-sim gen {kind} --seed {seed} --size {}x{} --cells {}x{}{density}`.\n// Layout {}, {} obstacles, A* {} moves from start to goal.\n{body}\n",
+        generated.world.name,
+        generated.world.size.0,
+        generated.world.size.1,
+        options.cells.0,
+        options.cells.1,
+        generated.layout.kind(),
+        generated.world.obstacles.len(),
+        generated.shortest_moves,
+    )
+}
+
+/// One random stream per (kind, seed, attempt): splitmix-style mixing so that neighbouring
+/// seeds share nothing.
+fn stream_seed(kind: GenKind, seed: u64, attempt: u64) -> u64 {
+    let mut z = seed
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add((kind as u64 + 1) << 56)
+        .wrapping_add(attempt.wrapping_mul(0xBF58_476D_1CE4_E5B9));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A start in the largest free region and a goal at least `min_moves` moves from it by the
+/// grid's 4-connected paths; `None` when the region has no two cells that far apart.
+fn pick_endpoints(
+    grid: &OccupancyGrid,
+    min_moves: usize,
+    rng: &mut ChaCha8Rng,
+) -> Option<(Cell, Cell)> {
+    let free: Vec<Cell> = (0..grid.cols() * grid.rows())
+        .map(|i| grid.cell_of_index(i))
+        .filter(|c| !grid.is_blocked(*c))
+        .collect();
+    if free.is_empty() {
+        return None;
+    }
+    for _ in 0..16 {
+        let start = free[rng.random_range(0..free.len())];
+        let distances = distances_from(grid, start);
+        let far: Vec<Cell> = free
+            .iter()
+            .copied()
+            .filter(|c| distances[grid.index(*c)].is_some_and(|d| d as usize >= min_moves))
+            .collect();
+        if !far.is_empty() {
+            return Some((start, far[rng.random_range(0..far.len())]));
+        }
+    }
+    None
+}
+
+/// Moves from `from` to every cell over free 4-neighbours (`None`: unreachable).
+pub(crate) fn distances_from(grid: &OccupancyGrid, from: Cell) -> Vec<Option<u32>> {
+    let mut distance = vec![None; grid.cols() * grid.rows()];
+    let mut queue = std::collections::VecDeque::new();
+    distance[grid.index(from)] = Some(0);
+    queue.push_back(from);
+    while let Some(cell) = queue.pop_front() {
+        let d = distance[grid.index(cell)].unwrap_or(0);
+        for next in grid.free_neighbours(cell) {
+            let slot = &mut distance[grid.index(next)];
+            if slot.is_none() {
+                *slot = Some(d + 1);
+                queue.push_back(next);
+            }
+        }
+    }
+    distance
+}
+
+fn round3(v: f32) -> f32 {
+    (v * 1000.0).round() / 1000.0
+}
+
+/// Coordinates to millimetres, so the RON text is short and reads back to the same numbers.
+fn round_obstacle(obstacle: Obstacle) -> Obstacle {
+    let p = |(x, y): (f32, f32)| (round3(x), round3(y));
+    match obstacle {
+        Obstacle::Box {
+            center,
+            half_extents,
+            angle,
+        } => Obstacle::Box {
+            center: p(center),
+            half_extents: p(half_extents),
+            angle: round3(angle),
+        },
+        Obstacle::Circle { center, radius } => Obstacle::Circle {
+            center: p(center),
+            radius: round3(radius),
+        },
+        Obstacle::Polygon { points } => Obstacle::Polygon {
+            points: points.into_iter().map(p).collect(),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sample of seeds per kind (scripts/check-generators.sh runs 1,000 of each): valid,
+    /// solvable with start and goal at least the grid's width apart, the same bytes twice,
+    /// and the RON text reads back to the same world.
+    #[test]
+    fn generated_worlds_are_solvable_deterministic_and_read_back() {
+        let options = GenOptions::default();
+        for kind in GenKind::ALL {
+            for seed in [
+                0,
+                1,
+                2,
+                3,
+                17,
+                999_999,
+                TEST_SEEDS_FROM,
+                TEST_SEEDS_FROM + 41,
+            ] {
+                let a = generate(kind, seed, &options).unwrap();
+                let text = to_ron(&a, kind, seed, &options);
+                let b = generate(kind, seed, &options).unwrap();
+                assert_eq!(text, to_ron(&b, kind, seed, &options), "{kind} {seed}");
+                let read = World::from_ron(&text, std::path::Path::new("gen.ron")).unwrap();
+                assert_eq!(read, a.world, "{kind} {seed}");
+                let task = Task::new(&read).unwrap();
+                assert!(task.shortest_moves() >= options.cells.0, "{kind} {seed}");
+                assert_eq!(task.shortest_moves(), a.shortest_moves);
+            }
+        }
+    }
+
+    #[test]
+    fn kinds_differ_and_seeds_differ() {
+        let options = GenOptions::default();
+        let world = |kind, seed| generate(kind, seed, &options).unwrap().world.obstacles;
+        assert_ne!(world(GenKind::Maze, 1), world(GenKind::Maze, 2));
+        assert_ne!(world(GenKind::Rocks, 1), world(GenKind::Orchard, 1));
+        // Mixed draws every layout over a few seeds.
+        let layouts: std::collections::HashSet<_> = (0..40)
+            .map(|s| {
+                format!(
+                    "{:?}",
+                    generate(GenKind::Mixed, s, &options).unwrap().layout
+                )
+            })
+            .collect();
+        assert_eq!(layouts.len(), 4, "{layouts:?}");
+    }
+
+    #[test]
+    fn other_sizes_and_fine_cells_stay_solvable() {
+        for (size, cells) in [
+            ((20.0, 12.0), (40, 24)),
+            ((50.0, 50.0), (25, 25)),
+            ((30.0, 30.0), (60, 60)),
+        ] {
+            let options = GenOptions {
+                size,
+                cells,
+                density: None,
+            };
+            for kind in GenKind::ALL {
+                let g = generate(kind, 5, &options).unwrap();
+                assert!(Task::new(&g.world).is_ok(), "{kind} {size:?} {cells:?}");
+            }
+        }
+        let bad = GenOptions {
+            density: Some(1.5),
+            ..GenOptions::default()
+        };
+        assert!(matches!(
+            generate(GenKind::Rocks, 0, &bad),
+            Err(GenError::BadOptions(_))
+        ));
+    }
+}

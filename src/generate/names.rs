@@ -1,0 +1,146 @@
+//! World names that stand for generated worlds: `gen:KIND:S` is the world of one seed and
+//! `gen:KIND:A..B` the set of seeds A to B-1, anywhere a world is accepted. Every generated
+//! world of a name uses the default options (30 x 30 m, 30 x 30 cells, the kind's density).
+
+use super::GenKind;
+
+/// The most worlds one `gen:KIND:A..B` may name.
+pub const MAX_SET_SIZE: u64 = 1_000_000;
+
+/// One world name: a file or bundled world, or a generated one.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum WorldName {
+    /// A file path or the name of a bundled world.
+    File(String),
+    /// `gen:KIND:S`.
+    Generated {
+        /// The generator.
+        kind: GenKind,
+        /// Its seed.
+        seed: u64,
+    },
+}
+
+impl std::fmt::Display for WorldName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WorldName::File(name) => f.write_str(name),
+            WorldName::Generated { kind, seed } => write!(f, "gen:{kind}:{seed}"),
+        }
+    }
+}
+
+/// What a `gen:` name holds: one seed, or a half-open range of seeds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GenSeeds {
+    /// `gen:KIND:S`.
+    One(u64),
+    /// `gen:KIND:A..B`: seeds A to B-1.
+    Range(u64, u64),
+}
+
+/// Parses a name starting with `gen:`; `Ok(None)` for any other name. The error is one line
+/// naming what is wrong.
+pub fn parse_gen_name(name: &str) -> Result<Option<(GenKind, GenSeeds)>, String> {
+    let Some(rest) = name.strip_prefix("gen:") else {
+        return Ok(None);
+    };
+    let kinds = GenKind::ALL.map(GenKind::name).join(", ");
+    let Some((kind, seeds)) = rest.split_once(':') else {
+        return Err(format!(
+            "`{name}`: a generated world is gen:KIND:SEED or gen:KIND:A..B (kinds: {kinds})"
+        ));
+    };
+    let kind = GenKind::from_name(kind)
+        .ok_or_else(|| format!("`{name}`: no generator `{kind}` (kinds: {kinds})"))?;
+    let number = |text: &str| {
+        text.parse::<u64>().map_err(|_| {
+            format!("`{name}`: `{text}` is not a seed (a whole number from 0 to 2^64-1)")
+        })
+    };
+    let seeds = match seeds.split_once("..") {
+        None => GenSeeds::One(number(seeds)?),
+        Some((a, b)) => {
+            let (a, b) = (number(a)?, number(b)?);
+            if b <= a {
+                return Err(format!(
+                    "`{name}`: the range {a}..{b} is empty (A..B is seeds A to B-1, B > A)"
+                ));
+            }
+            if b - a > MAX_SET_SIZE {
+                return Err(format!(
+                    "`{name}`: {} worlds, more than the limit of {MAX_SET_SIZE}",
+                    b - a
+                ));
+            }
+            GenSeeds::Range(a, b)
+        }
+    };
+    Ok(Some((kind, seeds)))
+}
+
+/// The worlds of a list of names (each a file, a bundled name, `gen:KIND:S` or
+/// `gen:KIND:A..B`), in order.
+pub fn expand_world_set<S: AsRef<str>>(names: &[S]) -> Result<Vec<WorldName>, String> {
+    let mut out = Vec::new();
+    for name in names {
+        let name = name.as_ref().trim();
+        if name.is_empty() {
+            continue;
+        }
+        match parse_gen_name(name)? {
+            None => out.push(WorldName::File(name.to_string())),
+            Some((kind, GenSeeds::One(seed))) => out.push(WorldName::Generated { kind, seed }),
+            Some((kind, GenSeeds::Range(a, b))) => {
+                out.extend((a..b).map(|seed| WorldName::Generated { kind, seed }))
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err("no world given".into());
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gen_names_parse_and_bad_ones_say_why() {
+        assert_eq!(
+            parse_gen_name("gen:maze:7"),
+            Ok(Some((GenKind::Maze, GenSeeds::One(7))))
+        );
+        assert_eq!(
+            parse_gen_name("gen:rocks:1000000..1000200"),
+            Ok(Some((
+                GenKind::Rocks,
+                GenSeeds::Range(1_000_000, 1_000_200)
+            )))
+        );
+        assert_eq!(parse_gen_name("complex.ron"), Ok(None));
+        let err = |n: &str| parse_gen_name(n).unwrap_err();
+        assert!(
+            err("gen:lava:1").contains("no generator `lava`"),
+            "{}",
+            err("gen:lava:1")
+        );
+        assert!(err("gen:maze").contains("gen:KIND:SEED"));
+        assert!(err("gen:maze:x").contains("`x` is not a seed"));
+        assert!(err("gen:maze:5..5").contains("is empty"));
+        assert!(err("gen:maze:-1").contains("not a seed"));
+        assert!(err("gen:maze:0..2000000").contains("limit"));
+    }
+
+    #[test]
+    fn world_sets_expand_in_order() {
+        let set = expand_world_set(&["simple", "gen:orchard:3..5", "gen:maze:9"]).unwrap();
+        let names: Vec<String> = set.iter().map(|w| w.to_string()).collect();
+        assert_eq!(
+            names,
+            ["simple", "gen:orchard:3", "gen:orchard:4", "gen:maze:9"]
+        );
+        assert!(expand_world_set::<&str>(&[]).is_err());
+    }
+}
