@@ -170,7 +170,14 @@ pub struct GridEnv {
     episode: u32,
     total_reward: f32,
     steps: u32,
+    /// The episode's last two actions, newest first (`NO_MOVE` before there were any).
+    last_moves: [u8; 2],
+    /// Moves from each cell to the goal over free cells (`u32::MAX`: cut off from it).
+    goal_distance: Vec<u32>,
 }
+
+/// `last_moves` entry for "no move yet".
+const NO_MOVE: u8 = 4;
 
 impl GridEnv {
     /// An environment on a grid with the given reward preset.
@@ -185,12 +192,55 @@ impl GridEnv {
             agent: start,
             total_reward: 0.0,
             steps: 0,
+            last_moves: [NO_MOVE; 2],
+            goal_distance: Vec::new(),
             grid,
             start,
             goal,
         };
+        env.goal_distance = crate::grid::distances_from(&env.grid, goal);
         env.reset(None);
         env
+    }
+
+    /// Moves the start and the goal (a world set's training draws endpoints per episode);
+    /// the next `reset` starts from the new start.
+    pub fn set_endpoints(&mut self, start: Cell, goal: Cell) {
+        self.start = start;
+        if goal != self.goal || self.goal_distance.is_empty() {
+            self.goal = goal;
+            self.goal_distance = crate::grid::distances_from(&self.grid, goal);
+        }
+    }
+
+    /// Moves from `cell` to the goal over free cells; `None` when the goal cannot be reached.
+    #[inline]
+    pub fn goal_distance(&self, cell: Cell) -> Option<u32> {
+        Some(self.goal_distance[self.grid.index(cell)]).filter(|d| *d != u32::MAX)
+    }
+
+    /// The first move of a shortest path from the agent to the goal (`None` at the goal or
+    /// when it cannot be reached): what an A*-guided encoding shows.
+    pub fn shortest_next_move(&self) -> Option<Action> {
+        let here = self.goal_distance(self.agent)?;
+        Action::ALL
+            .into_iter()
+            .filter_map(|a| {
+                let (event, next) = self.peek(a);
+                let moved = !matches!(event, MoveEvent::Blocked | MoveEvent::OffGrid);
+                moved
+                    .then(|| Some((self.goal_distance(next)?, a)))
+                    .flatten()
+            })
+            .filter(|(d, _)| *d < here)
+            .min_by_key(|(d, _)| *d)
+            .map(|(_, a)| a)
+    }
+
+    /// The episode's last two actions, newest first (`None` before there were any).
+    pub fn last_moves(&self) -> [Option<Action>; 2] {
+        self.last_moves
+            .map(|m| (m != NO_MOVE).then(|| Action::from_index(m as usize)))
     }
 
     /// The environment of a task: its grid, start and goal.
@@ -204,6 +254,11 @@ impl GridEnv {
         self
     }
 
+    /// [`GridEnv::with_max_steps`] in place, for the next episodes.
+    pub fn set_max_steps(&mut self, max_steps: u32) {
+        self.max_steps = max_steps;
+    }
+
     /// Starts an episode at the start cell, which counts as visited. The task itself has no
     /// randomness (fixed start and goal); the seed is accepted for Gymnasium parity.
     pub fn reset(&mut self, _seed: Option<u64>) -> Cell {
@@ -215,6 +270,7 @@ impl GridEnv {
         self.agent = self.start;
         self.total_reward = 0.0;
         self.steps = 0;
+        self.last_moves = [NO_MOVE; 2];
         let i = self.grid.index(self.start);
         self.visited[i] = self.episode;
         self.agent
@@ -263,6 +319,7 @@ impl GridEnv {
         let reward = self.rewards.reward(event);
         self.total_reward += reward;
         self.steps += 1;
+        self.last_moves = [action as u8, self.last_moves[0]];
         let terminated = event == MoveEvent::Goal;
         let truncated = !terminated
             && (self.total_reward < self.reward_floor
@@ -350,6 +407,22 @@ pub enum Encoding {
     },
     /// The whole grid: -1 blocked, 0.5 visited, 1 agent, 0 free: cols x rows inputs.
     WholeGrid,
+    /// What the agent sees from where it stands, whatever the grid's size or its place on
+    /// it: a k x k patch around it in three layers (blocked or off-grid; visited this
+    /// episode; the goal), the goal's direction as a unit vector, its straight-line distance
+    /// d as d / (d + k), whether the goal lies inside the patch, and the last two moves
+    /// one-hot (they let a greedy policy tell a step back from a step on): 3 k^2 + 12 inputs.
+    /// A policy with this input plans on worlds it never saw.
+    Egocentric {
+        /// Patch side in cells (odd).
+        k: usize,
+    },
+    /// `Egocentric` plus the first move of a shortest path to the goal, one-hot (4 more
+    /// inputs): an A*-guided policy, a different claim from an unguided one.
+    EgocentricGuided {
+        /// Patch side in cells (odd).
+        k: usize,
+    },
 }
 
 impl Encoding {
@@ -359,8 +432,31 @@ impl Encoding {
     pub fn sees_grid(self) -> bool {
         matches!(
             self,
-            Encoding::OneHotNeighbours | Encoding::LocalPatch { .. } | Encoding::WholeGrid
+            Encoding::OneHotNeighbours
+                | Encoding::LocalPatch { .. }
+                | Encoding::WholeGrid
+                | Encoding::Egocentric { .. }
+                | Encoding::EgocentricGuided { .. }
         )
+    }
+
+    /// Whether the input has the same size and meaning on every grid, so that a policy
+    /// trained on some worlds can plan on others of any size.
+    pub fn size_independent(self) -> bool {
+        matches!(
+            self,
+            Encoding::Egocentric { .. } | Encoding::EgocentricGuided { .. }
+        )
+    }
+
+    /// The patch side of a patch encoding.
+    pub fn patch_side(self) -> Option<usize> {
+        match self {
+            Encoding::LocalPatch { k }
+            | Encoding::Egocentric { k }
+            | Encoding::EgocentricGuided { k } => Some(k),
+            _ => None,
+        }
     }
 
     /// Number of inputs for a grid of `cols x rows`.
@@ -370,6 +466,8 @@ impl Encoding {
             Encoding::OneHot | Encoding::WholeGrid => cols * rows,
             Encoding::OneHotNeighbours => cols * rows + 8,
             Encoding::LocalPatch { k } => 2 * k * k + 4,
+            Encoding::Egocentric { k } => 3 * k * k + 12,
+            Encoding::EgocentricGuided { k } => 3 * k * k + 16,
         }
     }
 
@@ -435,6 +533,16 @@ impl Encoding {
                 out[base + 2] = a.col as f32 * sx;
                 out[base + 3] = a.row as f32 * sy;
             }
+            Encoding::Egocentric { k } | Encoding::EgocentricGuided { k } => {
+                encode_egocentric(env, k, out);
+                if let Encoding::EgocentricGuided { .. } = self {
+                    let base = 3 * k * k + 12;
+                    out[base..base + 4].fill(0.0);
+                    if let Some(a) = env.shortest_next_move() {
+                        out[base + a as usize] = 1.0;
+                    }
+                }
+            }
             Encoding::WholeGrid => {
                 for (i, o) in out.iter_mut().enumerate() {
                     let cell = grid.cell_of_index(i);
@@ -448,6 +556,48 @@ impl Encoding {
                 }
                 out[grid.index(a)] = 1.0;
             }
+        }
+    }
+}
+
+/// The first 3 k^2 + 12 inputs of [`Encoding::Egocentric`].
+fn encode_egocentric(env: &GridEnv, k: usize, out: &mut [f32]) {
+    let grid = env.grid();
+    let (a, g) = (env.agent(), env.goal());
+    let half = (k / 2) as i32;
+    let layer = k * k;
+    let mut i = 0;
+    for dr in -half..=half {
+        for dc in -half..=half {
+            let (c, r) = (a.col as i32 + dc, a.row as i32 + dr);
+            let (blocked, visited, goal) = if grid.contains(c, r) {
+                let cell = Cell::new(c as u16, r as u16);
+                (grid.is_blocked(cell), env.is_visited(cell), cell == g)
+            } else {
+                (true, false, false)
+            };
+            out[i] = blocked as u8 as f32;
+            out[layer + i] = visited as u8 as f32;
+            out[2 * layer + i] = goal as u8 as f32;
+            i += 1;
+        }
+    }
+    let base = 3 * layer;
+    let (dx, dy) = (g.col as f32 - a.col as f32, g.row as f32 - a.row as f32);
+    let d = dx.hypot(dy);
+    let (ux, uy) = if d > 0.0 {
+        (dx / d, dy / d)
+    } else {
+        (0.0, 0.0)
+    };
+    out[base] = ux;
+    out[base + 1] = uy;
+    out[base + 2] = d / (d + k as f32);
+    out[base + 3] = (dx.abs() <= half as f32 && dy.abs() <= half as f32) as u8 as f32;
+    out[base + 4..base + 12].fill(0.0);
+    for (slot, last) in env.last_moves().into_iter().enumerate() {
+        if let Some(m) = last {
+            out[base + 4 + 4 * slot + m as usize] = 1.0;
         }
     }
 }

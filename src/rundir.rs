@@ -1,6 +1,7 @@
 //! The run folder `<world>__<algo>__<seed>/` that `train`, `run --out` and every `eval` run
 //! write: its name, its files (config.json, episodes.csv, policy.safetensors, report.json,
-//! each written atomically, report.json last) and reading a finished run back.
+//! each written atomically, report.json last; a world-set run writes set.json last instead)
+//! and reading a finished run back.
 
 use std::path::{Path, PathBuf};
 
@@ -75,6 +76,35 @@ impl RunDir {
             .save(&self.path.join("policy.safetensors"), grid, &report.world)?;
         let report_json = serde_json::to_string_pretty(report)?;
         write_atomically(&self.path.join("report.json"), report_json.as_bytes()).map_err(io)?;
+        Ok(())
+    }
+
+    /// Writes a world-set run: config.json, episodes.csv, policy.safetensors (`label` as its
+    /// world) and, last, `set.json` holding `summary`.
+    pub fn write_set(
+        &self,
+        outcome: &TrainOutcome,
+        summary: &serde_json::Value,
+        grid: (usize, usize),
+        label: &str,
+    ) -> Result<(), RunDirError> {
+        std::fs::create_dir_all(&self.path).map_err(|cause| RunDirError::CreateFolder {
+            path: self.path.clone(),
+            cause,
+        })?;
+        let io = RunDirError::Write;
+        let config = serde_json::to_string_pretty(outcome.policy.config())?;
+        write_atomically(&self.path.join("config.json"), config.as_bytes()).map_err(io)?;
+        write_atomically(
+            &self.path.join("episodes.csv"),
+            episodes_csv(&outcome.episodes).as_bytes(),
+        )
+        .map_err(io)?;
+        outcome
+            .policy
+            .save(&self.path.join("policy.safetensors"), grid, label)?;
+        let text = serde_json::to_string_pretty(summary)?;
+        write_atomically(&self.path.join("set.json"), text.as_bytes()).map_err(io)?;
         Ok(())
     }
 

@@ -177,13 +177,21 @@ pub struct RunArgs {
     pub json: bool,
 }
 
-/// `rover-sim train`.
+/// `rover-sim train`: on one world, or on a set of worlds (`--world gen:mixed:0..2000`, or
+/// several names comma-separated), where each episode draws a world and the policy learns an
+/// input that plans on worlds it never saw.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// World file (RON). A path that exists is the file read; a bare name with no such file
-    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
+    /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`); `gen:KIND:S` is a
+    /// generated world and `gen:KIND:A..B` the set of seeds A to B-1 (`rover-sim gen`).
+    /// Several, comma-separated, make a set.
     #[arg(long, default_value = "complex.ron")]
     pub world: String,
+    /// On a world set: the share of episodes that start and end at random free cells of the
+    /// drawn world instead of its own start and goal.
+    #[arg(long, value_name = "SHARE", default_value_t = 0.5)]
+    pub random_endpoints: f32,
     /// Planner.
     #[arg(long, value_enum, default_value = "iddqn")]
     pub algo: Algo,
@@ -242,6 +250,19 @@ pub struct EvalArgs {
     /// binary is the same: after changing the code, start a fresh DIR.
     #[arg(long)]
     pub resume: bool,
+    /// The held-out benchmark: train each planner and seed once on the world set of
+    /// `--world` (e.g. `gen:mixed:0..2000`) and judge it on this test set of worlds it never
+    /// saw (e.g. `gen:maze:1000000..1000200`, or `simple,complex`); repeat for more test sets.
+    /// Writes held-out.json, held-out.md and scores.csv.
+    #[arg(long = "test", value_name = "SET")]
+    pub tests: Vec<String>,
+    /// Held-out benchmark: the share of training episodes with a random start and goal.
+    #[arg(long, value_name = "SHARE", default_value_t = 0.5)]
+    pub random_endpoints: f32,
+    /// Held-out benchmark: greedy paths driven in rapier2d per test set and run (its first
+    /// worlds).
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub drive_sample: usize,
 }
 
 /// The subcommands of `eval`.

@@ -16,8 +16,28 @@ use crate::world::World;
 impl LearnerArgs {
     /// The validated config of a planner with these flags applied.
     pub fn config(&self, algo: Algo) -> Result<LearnerConfig> {
+        self.config_from(algo.config())
+    }
+
+    /// The validated config of a planner trained on a set of worlds
+    /// ([`LearnerConfig::for_world_set`]), with these flags applied.
+    pub fn set_config(&self, algo: Algo) -> Result<LearnerConfig> {
+        let config = self.config_from(algo.config().for_world_set())?;
+        if !config.encoding.size_independent() {
+            bail!(
+                "a world set needs a size-independent encoding (egocentric or egocentric-guided), not {:?}",
+                config.encoding
+            );
+        }
+        if config.episodes == 0 {
+            bail!("--episodes 0 sizes the budget from one world; a world set needs a number");
+        }
+        Ok(config)
+    }
+
+    fn config_from(&self, base: LearnerConfig) -> Result<LearnerConfig> {
         let value = with_overrides(
-            serde_json::to_value(algo.config())?,
+            serde_json::to_value(base)?,
             &self.overrides,
             "--set",
             "hyperparameter",

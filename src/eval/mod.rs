@@ -1,9 +1,11 @@
 //! Evaluation sweeps over worlds x planners x seeds: parallel runs, shards and their merge,
 //! the paper's tables, PNG and SVG figures, the sweep's Rerun recordings, and closed-loop
-//! drives in worlds with movers.
+//! drives in worlds with movers, and the held-out benchmark (train on a world set, test on
+//! sets never seen).
 pub use curves::{Curves, MeanCurve};
 pub use dynamic::{ASTAR_BLIND, ASTAR_REPLAN, BaselineDrive, succeeded};
 pub use figures::{FigureNote, write_figures};
+pub use held_out::{HeldOut, HeldOutRun, TestResult, held_out_markdown};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
 pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
@@ -14,6 +16,7 @@ pub use tables::{AlgoSummary, Spread, tables_markdown};
 mod curves;
 mod dynamic;
 mod figures;
+mod held_out;
 mod merge;
 mod paper;
 mod recordings;

@@ -5,7 +5,9 @@
 //! The same kind, seed and options always give the same world, byte for byte.
 
 pub use layouts::Layout;
-pub use names::{GenSeeds, MAX_SET_SIZE, WorldName, expand_world_set, parse_gen_name};
+pub use names::{
+    GenSeeds, MAX_SET_SIZE, WorldName, expand_world_set, parse_gen_name, test_seed_warning,
+};
 
 mod layouts;
 mod names;
@@ -234,6 +236,51 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
     })
 }
 
+/// A world of a set, by name, with its grid task.
+#[derive(Clone, Debug)]
+pub struct NamedTask {
+    /// The name it was given by (`gen:maze:7`, `complex.ron`).
+    pub name: WorldName,
+    /// Its grid task.
+    pub task: Task,
+}
+
+/// The tasks of every world of `names` (see [`expand_world_set`]), built in parallel; the
+/// first world that cannot be built is the error.
+pub fn resolve_set(names: &[WorldName]) -> Result<Vec<NamedTask>, crate::error::WorldError> {
+    use rayon::prelude::*;
+    names
+        .par_iter()
+        .map(|name| {
+            let (_, task) = Task::resolve(&name.to_string())?;
+            Ok(NamedTask {
+                name: name.clone(),
+                task,
+            })
+        })
+        .collect()
+}
+
+/// A short plain label for a set of world names, usable as a folder name:
+/// `gen:mixed:0..2000` becomes `mixed-0-2000`, several parts are joined by `+`.
+pub fn set_label<S: AsRef<str>>(parts: &[S]) -> String {
+    let label: Vec<String> = parts
+        .iter()
+        .map(|p| {
+            let p = p.as_ref().trim();
+            let p = match p.strip_prefix("gen:") {
+                Some(generated) => generated.to_string(),
+                None => std::path::Path::new(p)
+                    .file_stem()
+                    .map_or(p.to_string(), |s| s.to_string_lossy().into_owned()),
+            };
+            p.replace("..", "-").replace([':', '/', '\\', ' '], "-")
+        })
+        .collect();
+    let label: String = label.join("+").chars().take(80).collect();
+    label
+}
+
 /// The RON text of a generated world, with a header saying how to make it again.
 pub fn to_ron(generated: &Generated, kind: GenKind, seed: u64, options: &GenOptions) -> String {
     let pretty = ron::ser::PrettyConfig::new()
@@ -286,36 +333,20 @@ fn pick_endpoints(
     }
     for _ in 0..16 {
         let start = free[rng.random_range(0..free.len())];
-        let distances = distances_from(grid, start);
+        let distances = crate::grid::distances_from(grid, start);
         let far: Vec<Cell> = free
             .iter()
             .copied()
-            .filter(|c| distances[grid.index(*c)].is_some_and(|d| d as usize >= min_moves))
+            .filter(|c| {
+                let d = distances[grid.index(*c)];
+                d != u32::MAX && d as usize >= min_moves
+            })
             .collect();
         if !far.is_empty() {
             return Some((start, far[rng.random_range(0..far.len())]));
         }
     }
     None
-}
-
-/// Moves from `from` to every cell over free 4-neighbours (`None`: unreachable).
-pub(crate) fn distances_from(grid: &OccupancyGrid, from: Cell) -> Vec<Option<u32>> {
-    let mut distance = vec![None; grid.cols() * grid.rows()];
-    let mut queue = std::collections::VecDeque::new();
-    distance[grid.index(from)] = Some(0);
-    queue.push_back(from);
-    while let Some(cell) = queue.pop_front() {
-        let d = distance[grid.index(cell)].unwrap_or(0);
-        for next in grid.free_neighbours(cell) {
-            let slot = &mut distance[grid.index(next)];
-            if slot.is_none() {
-                *slot = Some(d + 1);
-                queue.push_back(next);
-            }
-        }
-    }
-    distance
 }
 
 fn round3(v: f32) -> f32 {

@@ -102,6 +102,22 @@ pub fn expand_world_set<S: AsRef<str>>(names: &[S]) -> Result<Vec<WorldName>, St
     Ok(out)
 }
 
+/// The warning for training worlds drawn from the held-out test range, if any are.
+pub fn test_seed_warning(names: &[WorldName]) -> Option<String> {
+    let held_out = names
+        .iter()
+        .filter(
+            |n| matches!(n, WorldName::Generated { seed, .. } if *seed >= super::TEST_SEEDS_FROM),
+        )
+        .count();
+    (held_out > 0).then(|| {
+        format!(
+            "{held_out} training world(s) have seeds from {} up, the held-out test range: results on that range no longer measure unseen worlds",
+            super::TEST_SEEDS_FROM
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

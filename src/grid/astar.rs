@@ -112,3 +112,26 @@ mod tests {
         }
     }
 }
+
+/// Moves from `from` to every cell over free 4-neighbours, by breadth-first search
+/// (`u32::MAX`: unreachable; a blocked `from` reaches nothing).
+pub fn distances_from(grid: &OccupancyGrid, from: Cell) -> Vec<u32> {
+    let mut distance = vec![u32::MAX; grid.cols() * grid.rows()];
+    if grid.is_blocked(from) {
+        return distance;
+    }
+    let mut queue = std::collections::VecDeque::new();
+    distance[grid.index(from)] = 0;
+    queue.push_back(from);
+    while let Some(cell) = queue.pop_front() {
+        let d = distance[grid.index(cell)];
+        for next in grid.free_neighbours(cell) {
+            let slot = &mut distance[grid.index(next)];
+            if *slot == u32::MAX {
+                *slot = d + 1;
+                queue.push_back(next);
+            }
+        }
+    }
+    distance
+}

@@ -1,6 +1,6 @@
 //! The planner's grid: `OccupancyGrid` rasterised from a world with parry queries,
 //! cell <-> metre conversion, the ASCII map, A* for the shortest cell path, and `Task`.
-pub use astar::shortest_path;
+pub use astar::{distances_from, shortest_path};
 pub use occupancy::{Cell, OccupancyGrid};
 pub use task::Task;
 

@@ -190,6 +190,28 @@ impl LearnerConfig {
         per_cell.max(per_move).max(BUDGET_MIN).div_ceil(25) * 25
     }
 
+    /// The starting point of a run on a set of worlds (`train --world gen:mixed:0..2000`),
+    /// before `--set`: the size-independent egocentric input (a 9 x 9 patch), two hidden
+    /// layers, a fixed budget in episodes (there is no one task to size it from, and no one
+    /// greedy path to settle), and a larger replay and slower target for the many tasks.
+    pub fn for_world_set(&self) -> LearnerConfig {
+        LearnerConfig {
+            encoding: Encoding::Egocentric { k: 9 },
+            hidden: vec![128, 128],
+            episodes: 20_000,
+            stop_when_stable: 0,
+            eval_every: 0,
+            buffer_size: 200_000,
+            learning_starts: 2_000,
+            train_frequency: 4,
+            target_period: 1_000,
+            learning_rate: 1e-3,
+            learning_rate_end: 1e-4,
+            exploration_fraction: 0.3,
+            ..self.clone()
+        }
+    }
+
     /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].
     pub fn for_task(&self, task: &Task) -> LearnerConfig {
         self.for_grid(task.grid.free_count(), task.shortest_moves())
@@ -309,7 +331,7 @@ impl LearnerConfig {
                 return bad("loss.sign", &format!("must be 1 or -1, got {sign}"));
             }
         }
-        if let Encoding::LocalPatch { k } = self.encoding
+        if let Some(k) = self.encoding.patch_side()
             && (k % 2 == 0 || k > LIMITS.patch_side)
         {
             return bad(

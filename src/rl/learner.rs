@@ -248,15 +248,32 @@ impl Learner {
                 break;
             }
         }
+        let mut outcome = self.outcome(records, started.elapsed().as_secs_f64(), stopped_early);
+        outcome.settled_after = settled_after;
+        outcome
+    }
+
+    /// The outcome of a run that ended with these `records`: the online network as the policy.
+    pub fn outcome(
+        self,
+        records: Vec<EpisodeRecord>,
+        train_seconds: f64,
+        stopped_early: bool,
+    ) -> TrainOutcome {
         TrainOutcome {
-            train_seconds: started.elapsed().as_secs_f64(),
+            train_seconds,
             env_steps: self.env_steps,
             gradient_steps: self.gradient_steps,
             policy: Policy::new(self.config, self.online),
             episodes: records,
             stopped_early,
-            settled_after,
+            settled_after: None,
         }
+    }
+
+    /// Whether the stop flag ended the last episode (it is not a finished one).
+    pub fn was_stopped(&self) -> bool {
+        self.stopped
     }
 
     /// Runs one training episode (0-based `episode` sets epsilon and the annealing).

@@ -1,6 +1,7 @@
 //! The deep-RL planners: one learner with composable parts (target rule, replay, n-step,
 //! loss, action mask), the eight presets over it, the Q-network, the replay memories,
-//! convergence metrics, whole training runs, Q-maps and saved policies.
+//! convergence metrics, whole training runs (on one world or a set of them), Q-maps and saved
+//! policies.
 pub use config::{
     ActionMask, ConfigError, LIMITS, LearnerConfig, Limits, LossKind, ReplayKind, TargetRule,
 };
@@ -10,6 +11,9 @@ pub use policy::{GreedyPath, Policy};
 pub use presets::Algo;
 pub use qmap::QMap;
 pub use train::{Convergence, Trained, train, train_until};
+pub use world_set::{
+    SUCCESS_FACTOR, SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set,
+};
 
 mod config;
 mod frozen;
@@ -22,3 +26,4 @@ mod qmap;
 pub mod replay;
 pub mod sum_tree;
 mod train;
+mod world_set;

@@ -117,9 +117,10 @@ impl Policy {
     }
 
     /// Refuses a task on a grid of another size than the policy was trained on.
+    /// A size-independent encoding fits every grid.
     pub fn check_fits(&self, task: &Task, trained_grid: (usize, usize)) -> Result<(), PolicyError> {
         let here = (task.grid.cols(), task.grid.rows());
-        if here != trained_grid {
+        if here != trained_grid && !self.config.encoding.size_independent() {
             return Err(PolicyError::GridMismatch {
                 policy: trained_grid,
                 world: here,

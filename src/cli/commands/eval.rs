@@ -7,14 +7,57 @@ use anyhow::{Result, bail};
 
 use crate::cli::progress::{episode_progress, interrupted};
 use crate::cli::{EvalArgs, EvalCommand, EvalMergeArgs};
-use crate::eval::{Shard, Sweep, SweepOptions, merge, parse_algos};
+use crate::eval::{HeldOut, Shard, Sweep, SweepOptions, merge, parse_algos};
+use crate::rl::SetDraw;
 
 /// Runs `rover-sim eval` (a sweep, or one shard of it) or `rover-sim eval merge`.
 pub fn eval(args: &EvalArgs) -> Result<()> {
     match &args.command {
         Some(EvalCommand::Merge(merge_args)) => merge_command(merge_args),
+        None if !args.tests.is_empty() => held_out_command(args),
         None => sweep_command(args),
     }
+}
+
+fn held_out_command(args: &EvalArgs) -> Result<()> {
+    if args.shard.is_some() || args.resume || args.rrd {
+        bail!("--test (the held-out benchmark) does not take --shard, --resume or --rrd");
+    }
+    let configs = parse_algos(&args.algo)?
+        .into_iter()
+        .map(|algo| args.learner.set_config(algo))
+        .collect::<Result<Vec<_>>>()?;
+    let draw = SetDraw {
+        random_endpoints: args.random_endpoints,
+        ..SetDraw::default()
+    };
+    draw.validate().map_err(anyhow::Error::msg)?;
+    let tests: Vec<Vec<String>> = args
+        .tests
+        .iter()
+        .map(|t| t.split(',').map(|s| s.trim().to_string()).collect())
+        .collect();
+    let held_out = HeldOut {
+        train: args.worlds.clone(),
+        tests,
+        configs,
+        seeds: args.seeds,
+        draw,
+        drive_sample: args.drive_sample,
+        jobs: args
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        out: args.out.clone(),
+        stop: interrupted(),
+    };
+    let runs = held_out.run()?;
+    writeln!(
+        std::io::stdout(),
+        "wrote {}: {} runs; held-out.json, held-out.md, scores.csv",
+        args.out.display(),
+        runs.len()
+    )?;
+    Ok(())
 }
 
 fn sweep_command(args: &EvalArgs) -> Result<()> {

@@ -1,5 +1,6 @@
 //! `rover-sim train`: one planner trained on one world with a progress bar, written to its
-//! run folder, with a one-line summary (or the JSON report).
+//! run folder, with a one-line summary (or the JSON report); or on a set of worlds, with the
+//! policy's score on the worlds it trained on.
 
 use std::ops::ControlFlow;
 
@@ -10,13 +11,24 @@ use anyhow::Result;
 use crate::cli::TrainArgs;
 use crate::cli::progress::{TrainingProgress, interrupted};
 use crate::error::Interrupted;
+use crate::generate::{WorldName, expand_world_set, resolve_set, set_label, test_seed_warning};
 use crate::grid::Task;
 use crate::report::{PlannerReport, Report};
-use crate::rl::train_until;
+use crate::rl::{SetDraw, SetSummary, TaskScore, score, train_on_set, train_until};
 use crate::rundir::RunDir;
 
 /// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
 pub fn train(args: &TrainArgs) -> Result<()> {
+    let parts: Vec<&str> = args.world.split(',').map(str::trim).collect();
+    let names = expand_world_set(&parts).map_err(|e| anyhow::anyhow!("--world: {e}"))?;
+    let is_set = names.len() > 1
+        || parts
+            .iter()
+            .any(|p| p.starts_with("gen:") && p.contains(".."));
+    if is_set {
+        return train_set(args, &parts, &names);
+    }
+    warn_test_seeds(&names);
     let (world, task) = Task::resolve(&args.world)?;
     let config = args.learner.config(args.algo)?.for_task(&task);
     let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
@@ -62,4 +74,84 @@ pub fn train(args: &TrainArgs) -> Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// Trains `--algo` on the world set of `--world` into `--out/<set>__<algo>__<seed>/`.
+fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()> {
+    let config = args.learner.set_config(args.algo)?;
+    let draw = SetDraw {
+        random_endpoints: args.random_endpoints,
+        ..SetDraw::default()
+    };
+    draw.validate().map_err(|e| anyhow::anyhow!(e))?;
+    warn_test_seeds(names);
+    let label = set_label(parts);
+    let dir = RunDir::under(&args.out, &label, args.algo.name(), args.seed)?;
+    eprintln!("rover-sim: building {} worlds", names.len());
+    let tasks: Vec<Task> = resolve_set(names)?.into_iter().map(|t| t.task).collect();
+    let mut progress = TrainingProgress::new(config.episodes, &format!("{label} {}", config.algo));
+    let outcome = train_on_set(&tasks, &config, draw, args.seed, interrupted(), |record| {
+        progress.episode(record);
+        ControlFlow::Continue(())
+    });
+    progress.bar.finish_and_clear();
+    // How the policy does on (up to 200 of) the worlds it trained on, from their own starts.
+    let sample: Vec<TaskScore> = tasks
+        .iter()
+        .take(200)
+        .map(|task| score(&outcome.policy, task))
+        .collect();
+    let on_training = SetSummary::of(&sample);
+    let steps_per_second = outcome.env_steps as f64 / outcome.train_seconds.max(1e-9);
+    let summary = serde_json::json!({
+        "worlds": parts,
+        "world_count": names.len(),
+        "algo": config.algo,
+        "seed": args.seed,
+        "draw": draw,
+        "episodes": outcome.episodes.len(),
+        "env_steps": outcome.env_steps,
+        "gradient_steps": outcome.gradient_steps,
+        "train_seconds": outcome.train_seconds,
+        "env_steps_per_second": steps_per_second,
+        "on_training_worlds": on_training,
+        "config": config,
+    });
+    let grid = tasks[0].grid_size();
+    dir.write_set(&outcome, &summary, grid, &label)?;
+    if args.json {
+        writeln!(std::io::stdout(), "{}", serde_json::to_string(&summary)?)?;
+    } else {
+        writeln!(
+            std::io::stdout(),
+            "{} on {} worlds ({label}): {} episodes, {} env steps in {:.1} s ({:.0} steps/s); greedy success on {} of its training worlds: {}/{} (mean length {:.3} x A*)\nwrote {}",
+            config.algo,
+            names.len(),
+            outcome.episodes.len(),
+            outcome.env_steps,
+            outcome.train_seconds,
+            steps_per_second,
+            on_training.tasks,
+            on_training.successes,
+            on_training.tasks,
+            on_training.mean_ratio.unwrap_or(f64::NAN),
+            dir.path().display()
+        )?;
+    }
+    if outcome.stopped_early {
+        return Err(Interrupted(format!(
+            "interrupted after {} episodes; what was trained is saved in {}",
+            outcome.episodes.len(),
+            dir.path().display()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// Warns when a training world is a generated one of the held-out test range.
+fn warn_test_seeds(names: &[WorldName]) {
+    if let Some(warning) = test_seed_warning(names) {
+        eprintln!("rover-sim: warning: {warning}");
+    }
 }

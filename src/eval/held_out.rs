@@ -1,0 +1,327 @@
+//! The held-out benchmark: planners trained on one set of worlds and judged on test sets they
+//! never saw. For every (planner, seed): one training run on the whole training set, then on
+//! every test world the greedy rollout from its own start (success within 4 x A*, length
+//! ratio to A*), and a sample of those paths driven in rapier2d. Writes held-out.json,
+//! scores.csv and held-out.md; A* itself is the reference (success 1, ratio 1).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{Result, bail};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::atomic_write::write_atomically;
+use crate::generate::{NamedTask, expand_world_set, resolve_set, set_label, test_seed_warning};
+use crate::grid::Task;
+use crate::plan::{DriveSettings, drive_with};
+use crate::rl::{
+    LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set,
+};
+use crate::rundir::RunDir;
+use crate::sim::NavigatorConfig;
+use crate::world::World;
+
+/// A held-out benchmark, validated.
+pub struct HeldOut {
+    /// The training set's names as given.
+    pub train: Vec<String>,
+    /// Each test set's names as given.
+    pub tests: Vec<Vec<String>>,
+    /// The planners.
+    pub configs: Vec<LearnerConfig>,
+    /// Seeds 1..=seeds.
+    pub seeds: u64,
+    /// How training episodes are drawn.
+    pub draw: SetDraw,
+    /// Paths driven in physics per test set and run (the first worlds of the set).
+    pub drive_sample: usize,
+    /// Runs trained at once.
+    pub jobs: usize,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Set on Ctrl-C.
+    pub stop: Arc<AtomicBool>,
+}
+
+/// One test set's result for one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct TestResult {
+    /// The test set's label.
+    pub set: String,
+    /// Greedy scores summed up.
+    pub summary: SetSummary,
+    /// Paths driven in physics.
+    pub driven: usize,
+    /// Of those, drives that reached the goal without touching an obstacle.
+    pub driven_reached: usize,
+    /// Contacts with obstacles over those drives.
+    pub driven_collisions: usize,
+}
+
+/// One (planner, seed) run.
+#[derive(Clone, Debug, Serialize)]
+pub struct HeldOutRun {
+    /// Planner.
+    pub algo: String,
+    /// Seed.
+    pub seed: u64,
+    /// Training wall time, s.
+    pub train_seconds: f64,
+    /// Environment steps of training.
+    pub env_steps: u64,
+    /// env_steps / train_seconds.
+    pub env_steps_per_second: f64,
+    /// One entry per test set.
+    pub tests: Vec<TestResult>,
+    #[serde(skip)]
+    scores: Vec<Vec<(String, TaskScore)>>,
+}
+
+impl HeldOut {
+    /// Builds every world, trains every run, scores and writes the outputs.
+    pub fn run(&self) -> Result<Vec<HeldOutRun>> {
+        let train_names = expand_world_set(&self.train).map_err(anyhow::Error::msg)?;
+        if let Some(warning) = test_seed_warning(&train_names) {
+            eprintln!("rover-sim: warning: {warning}");
+        }
+        let train_label = set_label(&self.train);
+        eprintln!("rover-sim: building {} training worlds", train_names.len());
+        let train_tasks: Vec<Task> = resolve_set(&train_names)?
+            .into_iter()
+            .map(|t| t.task)
+            .collect();
+        let mut test_sets: Vec<(String, Vec<NamedTask>)> = Vec::new();
+        for names in &self.tests {
+            let expanded = expand_world_set(names).map_err(anyhow::Error::msg)?;
+            let overlap = expanded.iter().filter(|n| train_names.contains(n)).count();
+            if overlap > 0 {
+                bail!(
+                    "--test {}: {overlap} of its worlds are in the training set",
+                    names.join(",")
+                );
+            }
+            eprintln!(
+                "rover-sim: building {} test worlds ({})",
+                expanded.len(),
+                set_label(names)
+            );
+            test_sets.push((set_label(names), resolve_set(&expanded)?));
+        }
+        let grid = train_tasks[0].grid_size();
+        let keys: Vec<(usize, u64)> = (0..self.configs.len())
+            .flat_map(|c| (1..=self.seeds).map(move |s| (c, s)))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(self.jobs.max(1))
+            .build()?;
+        let runs: Vec<Result<HeldOutRun>> = pool.install(|| {
+            keys.par_iter()
+                .map(|&(c, seed)| {
+                    let config = &self.configs[c];
+                    let outcome = train_on_set(
+                        &train_tasks,
+                        config,
+                        self.draw,
+                        seed,
+                        self.stop.clone(),
+                        |_| std::ops::ControlFlow::Continue(()),
+                    );
+                    if outcome.stopped_early {
+                        bail!("interrupted");
+                    }
+                    let dir = RunDir::under(&self.out, &train_label, &config.algo, seed)?;
+                    let summary = serde_json::json!({
+                        "worlds": self.train, "algo": config.algo, "seed": seed,
+                        "draw": self.draw, "env_steps": outcome.env_steps,
+                        "train_seconds": outcome.train_seconds, "config": config,
+                    });
+                    dir.write_set(&outcome, &summary, grid, &train_label)?;
+                    let policy = &outcome.policy;
+                    let mut tests = Vec::new();
+                    let mut scores = Vec::new();
+                    for (label, tasks) in &test_sets {
+                        let set_scores: Vec<(String, TaskScore)> = tasks
+                            .iter()
+                            .map(|t| (t.name.to_string(), score(policy, &t.task)))
+                            .collect();
+                        let (driven, driven_reached, driven_collisions) =
+                            drive_sample(policy, tasks, self.drive_sample)?;
+                        let plain: Vec<TaskScore> =
+                            set_scores.iter().map(|(_, s)| s.clone()).collect();
+                        tests.push(TestResult {
+                            set: label.clone(),
+                            summary: SetSummary::of(&plain),
+                            driven,
+                            driven_reached,
+                            driven_collisions,
+                        });
+                        scores.push(set_scores);
+                    }
+                    eprintln!(
+                        "rover-sim: {} seed {seed}: {}",
+                        config.algo,
+                        tests
+                            .iter()
+                            .map(|t| format!(
+                                "{} {}/{}",
+                                t.set, t.summary.successes, t.summary.tasks
+                            ))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                    Ok(HeldOutRun {
+                        algo: config.algo.clone(),
+                        seed,
+                        train_seconds: outcome.train_seconds,
+                        env_steps: outcome.env_steps,
+                        env_steps_per_second: outcome.env_steps as f64
+                            / outcome.train_seconds.max(1e-9),
+                        tests,
+                        scores,
+                    })
+                })
+                .collect()
+        });
+        let runs: Vec<HeldOutRun> = runs.into_iter().collect::<Result<_>>()?;
+        self.write(&train_label, train_names.len(), &test_sets, &runs)?;
+        Ok(runs)
+    }
+
+    fn write(
+        &self,
+        train_label: &str,
+        train_count: usize,
+        test_sets: &[(String, Vec<NamedTask>)],
+        runs: &[HeldOutRun],
+    ) -> Result<()> {
+        std::fs::create_dir_all(&self.out)?;
+        let json = serde_json::json!({
+            "train": self.train,
+            "train_worlds": train_count,
+            "tests": test_sets.iter().map(|(l, t)| serde_json::json!({"set": l, "worlds": t.len()})).collect::<Vec<_>>(),
+            "draw": self.draw,
+            "success_rule": format!("greedy rollout from the world's start reaches the goal within {} x the A* moves", crate::rl::SUCCESS_FACTOR),
+            "configs": self.configs,
+            "runs": runs,
+        });
+        write_atomically(
+            &self.out.join("held-out.json"),
+            serde_json::to_string_pretty(&json)?.as_bytes(),
+        )?;
+        let mut csv = String::from("algo,seed,test_set,world,astar_moves,moves\n");
+        for run in runs {
+            for ((label, _), scores) in test_sets.iter().zip(&run.scores) {
+                for (world, s) in scores {
+                    csv.push_str(&format!(
+                        "{},{},{},{},{},{}\n",
+                        run.algo,
+                        run.seed,
+                        label,
+                        world,
+                        s.shortest,
+                        s.moves.map_or(String::new(), |m| m.to_string())
+                    ));
+                }
+            }
+        }
+        write_atomically(&self.out.join("scores.csv"), csv.as_bytes())?;
+        let md = held_out_markdown(train_label, train_count, test_sets, runs);
+        write_atomically(&self.out.join("held-out.md"), md.as_bytes())?;
+        Ok(())
+    }
+}
+
+/// Drives the greedy paths of the first `n` worlds of `tasks` (those that reach the goal are
+/// driven as far as they go; the others are not driven): (driven, reached clean, contacts).
+fn drive_sample(policy: &Policy, tasks: &[NamedTask], n: usize) -> Result<(usize, usize, usize)> {
+    let settings = DriveSettings {
+        smooth: false,
+        replan: false,
+        seed: 1,
+        navigator: NavigatorConfig::default(),
+    };
+    let (mut driven, mut reached, mut collisions) = (0, 0, 0);
+    for t in tasks.iter().take(n) {
+        let cells = greedy_rollout(policy, &t.task);
+        if cells.last() != Some(&t.task.goal) {
+            continue;
+        }
+        let world = World::resolve(&t.name.to_string())?;
+        let drive = drive_with(&world, &t.task, &cells, &settings, None);
+        let report = drive.report()?;
+        driven += 1;
+        reached += (report.reached && report.collisions == 0) as usize;
+        collisions += report.collisions;
+    }
+    Ok((driven, reached, collisions))
+}
+
+/// Mean and standard deviation (population) of `values`.
+fn mean_sd(values: &[f64]) -> (f64, f64) {
+    let n = values.len().max(1) as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+/// The held-out table: one row per (test set, planner), over its seeds.
+pub fn held_out_markdown(
+    train_label: &str,
+    train_count: usize,
+    test_sets: &[(String, Vec<NamedTask>)],
+    runs: &[HeldOutRun],
+) -> String {
+    let mut md = format!(
+        "# Held-out worlds\n\nTrained on `{train_label}` ({train_count} worlds); success = the greedy rollout from the world's start reaches the goal within {} x the A* moves. Mean over seeds +- standard deviation; ratios are path / A* moves over the successes (A* itself: success 100%, ratio 1.000).\n\n| test set | worlds | planner | seeds | success % | mean ratio | worst ratio | optimal % | driven: reached clean / driven | env steps/s |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        crate::rl::SUCCESS_FACTOR
+    );
+    let mut algos: Vec<&str> = runs.iter().map(|r| r.algo.as_str()).collect();
+    algos.dedup();
+    for (i, (label, tasks)) in test_sets.iter().enumerate() {
+        for algo in &algos {
+            let of: Vec<&HeldOutRun> = runs.iter().filter(|r| r.algo == *algo).collect();
+            let tests: Vec<&TestResult> = of.iter().map(|r| &r.tests[i]).collect();
+            let (success, sd) = mean_sd(
+                &tests
+                    .iter()
+                    .map(|t| 100.0 * t.summary.success_rate)
+                    .collect::<Vec<_>>(),
+            );
+            let ratios: Vec<f64> = tests.iter().filter_map(|t| t.summary.mean_ratio).collect();
+            let worst = tests
+                .iter()
+                .filter_map(|t| t.summary.worst_ratio)
+                .reduce(f64::max);
+            let optimal = mean_sd(
+                &tests
+                    .iter()
+                    .map(|t| 100.0 * t.summary.optimal as f64 / t.summary.tasks.max(1) as f64)
+                    .collect::<Vec<_>>(),
+            )
+            .0;
+            let (driven, reached): (usize, usize) = tests
+                .iter()
+                .fold((0, 0), |(d, r), t| (d + t.driven, r + t.driven_reached));
+            let sps = mean_sd(
+                &of.iter()
+                    .map(|r| r.env_steps_per_second)
+                    .collect::<Vec<_>>(),
+            )
+            .0;
+            md.push_str(&format!(
+                "| {label} | {} | {algo} | {} | {success:.1} +- {sd:.1} | {} | {} | {optimal:.1} | {reached}/{driven} | {sps:.0} |\n",
+                tasks.len(),
+                of.len(),
+                if ratios.is_empty() {
+                    "-".into()
+                } else {
+                    format!("{:.3}", mean_sd(&ratios).0)
+                },
+                worst.map_or("-".into(), |w| format!("{w:.2}")),
+            ));
+        }
+    }
+    md
+}

@@ -1,0 +1,197 @@
+//! Training on a set of worlds and judging a policy on worlds it never saw. Each episode
+//! draws one world of the set (and, for a share of episodes, a random start and goal on it)
+//! from a seeded stream; the learner is the same one every planner uses. Scoring rolls the
+//! greedy policy out on each task from its own start: a success reaches the goal within
+//! [`SUCCESS_FACTOR`] times the A* length.
+
+use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
+use crate::env::GridEnv;
+use crate::grid::{Cell, Task};
+
+/// A greedy rollout succeeds when it reaches the goal within this many times the A* moves
+/// (steps into walls count): a policy that loops never gets there.
+pub const SUCCESS_FACTOR: usize = 4;
+
+/// How each training episode is drawn from the set.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SetDraw {
+    /// Share of episodes that start and end at random free cells of the drawn world (joined
+    /// by a path) instead of its own start and goal: many more tasks per world.
+    pub random_endpoints: f32,
+    /// An episode is cut off after this many times the A* moves of its endpoints, plus 20.
+    pub step_cap_factor: u32,
+}
+
+impl Default for SetDraw {
+    fn default() -> Self {
+        Self {
+            random_endpoints: 0.5,
+            step_cap_factor: SUCCESS_FACTOR as u32,
+        }
+    }
+}
+
+impl SetDraw {
+    /// Checks the values; the message names the bad one.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.random_endpoints) {
+            return Err(format!(
+                "--random-endpoints must be in [0, 1], got {}",
+                self.random_endpoints
+            ));
+        }
+        if !(1..=1000).contains(&self.step_cap_factor) {
+            return Err(format!(
+                "the step cap factor must be between 1 and 1000, got {}",
+                self.step_cap_factor
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Trains `config` on `tasks` (every encoding must be size-independent or the grids equal)
+/// for `config.episodes` episodes; `observe` sees every episode and may stop the run.
+pub fn train_on_set(
+    tasks: &[Task],
+    config: &LearnerConfig,
+    draw: SetDraw,
+    seed: u64,
+    stop: Arc<AtomicBool>,
+    mut observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
+) -> TrainOutcome {
+    let mut envs: Vec<GridEnv> = tasks
+        .iter()
+        .map(|task| GridEnv::for_task(task, config.reward))
+        .collect();
+    let first = &envs[0];
+    let mut learner = Learner::new(config.clone(), first, seed).stop_on(stop);
+    // Its own stream, so that the learner's draws are those of a one-world run.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_0F_3A11);
+    let started = std::time::Instant::now();
+    let mut records = Vec::with_capacity(config.episodes);
+    let mut stopped_early = false;
+    for episode in 0..config.episodes {
+        let i = rng.random_range(0..envs.len());
+        let env = &mut envs[i];
+        let task = &tasks[i];
+        let (start, goal) = if rng.random::<f32>() < draw.random_endpoints {
+            random_endpoints(env, &mut rng).unwrap_or((task.start, task.goal))
+        } else {
+            (task.start, task.goal)
+        };
+        env.set_endpoints(start, goal);
+        let moves = env.goal_distance(start).unwrap_or(0);
+        env.set_max_steps(draw.step_cap_factor * moves + 20);
+        let record = learner.run_episode(env, episode);
+        if learner.was_stopped() {
+            stopped_early = true;
+            break;
+        }
+        let flow = observe(&record);
+        records.push(record);
+        if flow.is_break() {
+            stopped_early = true;
+            break;
+        }
+    }
+    learner.outcome(records, started.elapsed().as_secs_f64(), stopped_early)
+}
+
+/// A random free goal and a random free start that reaches it (at least one move away).
+fn random_endpoints(env: &mut GridEnv, rng: &mut ChaCha8Rng) -> Option<(Cell, Cell)> {
+    let cells = env.grid().cols() * env.grid().rows();
+    for _ in 0..8 {
+        let goal = env.grid().cell_of_index(rng.random_range(0..cells));
+        if env.grid().is_blocked(goal) {
+            continue;
+        }
+        env.set_endpoints(env.start(), goal);
+        let grid = env.grid();
+        let reachable: Vec<Cell> = (0..cells)
+            .map(|j| grid.cell_of_index(j))
+            .filter(|c| env.goal_distance(*c).is_some_and(|d| d > 0))
+            .collect();
+        if !reachable.is_empty() {
+            return Some((reachable[rng.random_range(0..reachable.len())], goal));
+        }
+    }
+    None
+}
+
+/// How a greedy policy did on one task.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TaskScore {
+    /// Moves of the A* path.
+    pub shortest: usize,
+    /// Moves of the greedy path when it succeeded.
+    pub moves: Option<usize>,
+}
+
+impl TaskScore {
+    /// Path length over A* length, for a success.
+    pub fn ratio(&self) -> Option<f64> {
+        self.moves.map(|m| m as f64 / self.shortest.max(1) as f64)
+    }
+}
+
+/// The greedy rollout of `policy` on `task` from its start, at most
+/// [`SUCCESS_FACTOR`] x A* steps: the cells visited.
+pub fn greedy_rollout(policy: &Policy, task: &Task) -> Vec<Cell> {
+    let cap = (SUCCESS_FACTOR * task.shortest_moves()) as u32;
+    let mut env = GridEnv::for_task(task, policy.config().reward).with_max_steps(cap);
+    policy.greedy_path(&mut env)
+}
+
+/// The score of `policy` on `task`.
+pub fn score(policy: &Policy, task: &Task) -> TaskScore {
+    let path = greedy_rollout(policy, task);
+    TaskScore {
+        shortest: task.shortest_moves(),
+        moves: (path.last() == Some(&task.goal)).then(|| path.len() - 1),
+    }
+}
+
+/// Success share, mean and worst length ratio over the successes, of a set of scores.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SetSummary {
+    /// Tasks scored.
+    pub tasks: usize,
+    /// Tasks where the greedy path reached the goal within the cap.
+    pub successes: usize,
+    /// successes / tasks.
+    pub success_rate: f64,
+    /// Mean of path / A* moves over the successes.
+    pub mean_ratio: Option<f64>,
+    /// Largest path / A* moves over the successes.
+    pub worst_ratio: Option<f64>,
+    /// Successes with exactly the A* length.
+    pub optimal: usize,
+}
+
+impl SetSummary {
+    /// The summary of `scores`.
+    pub fn of(scores: &[TaskScore]) -> SetSummary {
+        let ratios: Vec<f64> = scores.iter().filter_map(TaskScore::ratio).collect();
+        let successes = ratios.len();
+        SetSummary {
+            tasks: scores.len(),
+            successes,
+            success_rate: successes as f64 / scores.len().max(1) as f64,
+            mean_ratio: (successes > 0).then(|| ratios.iter().sum::<f64>() / successes as f64),
+            worst_ratio: ratios.iter().copied().reduce(f64::max),
+            optimal: scores
+                .iter()
+                .filter(|s| s.moves == Some(s.shortest))
+                .count(),
+        }
+    }
+}
