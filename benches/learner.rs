@@ -1,12 +1,16 @@
 //! The learner's hot paths: one gradient step at batch 64 with the default network, greedy
-//! action selection, and a whole IDDQN training run on `complex.ron` with the defaults.
+//! action selection, and a whole IDDQN training run on `complex.ron` with the defaults; and
+//! the same for the world-set defaults (egocentric 9 x 9 input, [64, 64], a gradient step
+//! every 8 environment steps), plus 20,000 environment steps on 20 generated worlds (learning
+//! from step 2,000 on, as in a real run; criterion's time / 20,000 is the cost per step).
 use std::hint::black_box;
 use std::ops::ControlFlow;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rover_sim::env::GridEnv;
+use rover_sim::generate::{GenKind, GenOptions, generate};
 use rover_sim::grid::Task;
-use rover_sim::rl::{Algo, Learner, train};
+use rover_sim::rl::{Algo, Learner, LearnerConfig, SetDraw, train, train_on_set};
 
 fn warmed_learner() -> (Learner, GridEnv) {
     let (_, task) = Task::resolve("complex.ron").unwrap();
@@ -50,6 +54,71 @@ fn full_training(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(hot_paths, gradient_step, action_selection);
-criterion_group!(name = training; config = Criterion::default().sample_size(10); targets = full_training);
+fn generated_tasks(n: u64) -> Vec<Task> {
+    (0..n)
+        .map(|seed| {
+            let world = generate(GenKind::Mixed, seed, &GenOptions::default())
+                .unwrap()
+                .world;
+            Task::new(&world).unwrap()
+        })
+        .collect()
+}
+
+fn set_config() -> LearnerConfig {
+    Algo::Iddqn.config().for_world_set()
+}
+
+fn world_set_hot_paths(c: &mut Criterion) {
+    let tasks = generated_tasks(1);
+    let config = set_config();
+    let mut env = GridEnv::for_task(&tasks[0], config.reward).with_max_steps(400);
+    let mut learner = Learner::new(config, &env, 1);
+    let mut episode = 0;
+    while learner.gradient_steps() == 0 {
+        learner.run_episode(&mut env, episode);
+        episode += 1;
+    }
+    c.bench_function("egocentric_gradient_step_batch64", |b| {
+        b.iter(|| black_box(learner.gradient_step()))
+    });
+    c.bench_function("egocentric_greedy_action", |b| {
+        b.iter(|| black_box(learner.select_action(black_box(&env), 0.0)))
+    });
+}
+
+fn world_set_training(c: &mut Criterion) {
+    let tasks = generated_tasks(20);
+    let mut group = c.benchmark_group("world_set");
+    group.sample_size(10);
+    group.bench_function("iddqn_20000_env_steps_20_mixed_worlds", |b| {
+        b.iter(|| {
+            // Episodes until 20,000 steps: the replay fills and learning starts within them.
+            let config = LearnerConfig {
+                episodes: 100_000,
+                ..set_config()
+            };
+            let mut steps = 0u64;
+            let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let outcome = train_on_set(&tasks, &config, SetDraw::default(), 1, stop, |record| {
+                steps += record.steps as u64;
+                if steps >= 20_000 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            });
+            black_box(outcome.env_steps)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    hot_paths,
+    gradient_step,
+    action_selection,
+    world_set_hot_paths
+);
+criterion_group!(name = training; config = Criterion::default().sample_size(10); targets = full_training, world_set_training);
 criterion_main!(hot_paths, training);

@@ -760,4 +760,73 @@ mod tests {
         assert_eq!(patch[7], 1.0, "obstacle above the agent");
         assert_eq!(patch[9 + 3], 1.0, "start cell (left of agent) visited");
     }
+
+    /// The same 5 x 5 surroundings (a wall, a rock, the goal three cells up and one right)
+    /// on a 9 x 7 grid and on a 30 x 22 grid, at different places: the same input.
+    #[test]
+    fn the_egocentric_input_depends_only_on_the_surroundings() {
+        let env_on = |cols: usize, rows: usize, at: (u16, u16)| {
+            let mut blocked = vec![false; cols * rows];
+            let mut block = |dc: i32, dr: i32| {
+                let (c, r) = (at.0 as i32 + dc, at.1 as i32 + dr);
+                blocked[r as usize * cols + c as usize] = true;
+            };
+            for dr in -2..=2 {
+                block(-2, dr);
+            }
+            block(1, 1);
+            let grid = OccupancyGrid::from_blocked(cols, rows, 1.0, blocked);
+            let start = Cell::new(at.0, at.1);
+            GridEnv::new(
+                grid,
+                start,
+                Cell::new(at.0 + 1, at.1 + 3),
+                RewardPreset::Shortest,
+            )
+        };
+        for encoding in [
+            Encoding::Egocentric { k: 5 },
+            Encoding::EgocentricGuided { k: 5 },
+        ] {
+            let (mut small, mut large) = (env_on(9, 7, (3, 2)), env_on(30, 22, (17, 11)));
+            let dim = encoding.dim(9, 7);
+            assert_eq!(dim, encoding.dim(30, 22), "{encoding:?}");
+            let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
+            for action in [Action::Up, Action::Left] {
+                small.step(action);
+                large.step(action);
+                encoding.encode(&small, &mut a);
+                encoding.encode(&large, &mut b);
+                assert_eq!(a, b, "{encoding:?} after {action:?}");
+            }
+            // ... and it does see them: the wall, the rock, the last moves, the goal's direction.
+            assert_eq!(a[1], 1.0, "wall one left, two down");
+            assert_eq!(a[2 * 5 + 4], 1.0, "rock two right");
+            assert_eq!(a[25 + 2 * 5 + 2], 1.0, "own cell visited");
+            assert_eq!(
+                a[3 * 25 + 4 + Action::Left as usize],
+                1.0,
+                "last move: left"
+            );
+            assert_eq!(a[3 * 25 + 8 + Action::Up as usize], 1.0, "move before: up");
+            let (ux, uy) = (a[75], a[76]);
+            let half = std::f32::consts::FRAC_1_SQRT_2;
+            assert!(
+                (ux - half).abs() < 1e-6 && (uy - half).abs() < 1e-6,
+                "goal up-right: {ux} {uy}"
+            );
+            assert_eq!(a[78], 1.0, "goal inside the patch");
+        }
+        // The guided input shows the first move of a shortest path: up (right meets the rock).
+        let env = env_on(9, 7, (3, 2));
+        assert_eq!(env.shortest_next_move(), Some(Action::Up));
+        let mut guided = vec![0.0; Encoding::EgocentricGuided { k: 5 }.dim(9, 7)];
+        Encoding::EgocentricGuided { k: 5 }.encode(&env, &mut guided);
+        let next = env.shortest_next_move().expect("the goal is reachable");
+        assert_eq!(env.goal_distance(env.agent()), Some(4));
+        let (_, cell) = env.peek(next);
+        assert_eq!(env.goal_distance(cell), Some(3));
+        assert_eq!(guided[87 + next as usize], 1.0);
+        assert_eq!(guided[87..91].iter().sum::<f32>(), 1.0);
+    }
 }

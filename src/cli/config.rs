@@ -227,19 +227,33 @@ fn viewer_on_path() -> bool {
     })
 }
 
+/// The file name of the shipped generalist policy (scripts/train-generalist.sh).
+pub const GENERALIST: &str = "generalist.safetensors";
+
 /// The shipped policy of a bundled world: `assets/policies/<world>.safetensors`, looked up
-/// from the current folder, then from the source tree the binary was built from.
+/// from the current folder, then from the source tree the binary was built from; for any
+/// other world, the shipped generalist (`generalist.safetensors`, trained on generated
+/// worlds), said on stderr.
 pub fn pretrained_policy(world: &World) -> Result<PathBuf> {
-    let file = format!("{}.safetensors", world.name);
-    let roots = [
-        PathBuf::from("."),
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")),
-    ];
-    for root in &roots {
-        let path = root.join("assets/policies").join(&file);
-        if path.is_file() {
-            return Ok(path);
-        }
+    let shipped = |file: &str| {
+        [
+            PathBuf::from("."),
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")),
+        ]
+        .iter()
+        .map(|root| root.join("assets/policies").join(file))
+        .find(|path| path.is_file())
+    };
+    if let Some(path) = shipped(&format!("{}.safetensors", world.name)) {
+        return Ok(path);
+    }
+    if let Some(path) = shipped(GENERALIST) {
+        eprintln!(
+            "rover-sim: no shipped policy of its own for world `{}`: planning with the generalist ({}, trained on generated worlds)",
+            world.name,
+            path.display()
+        );
+        return Ok(path);
     }
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/policies");
     let mut have: Vec<String> = std::fs::read_dir(&dir)

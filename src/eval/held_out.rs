@@ -87,12 +87,8 @@ impl HeldOut {
             eprintln!("rover-sim: warning: {warning}");
         }
         let train_label = set_label(&self.train);
-        eprintln!("rover-sim: building {} training worlds", train_names.len());
-        let train_tasks: Vec<Task> = resolve_set(&train_names)?
-            .into_iter()
-            .map(|t| t.task)
-            .collect();
-        let mut test_sets: Vec<(String, Vec<NamedTask>)> = Vec::new();
+        // Every name is checked before any world is built.
+        let mut test_names = Vec::new();
         for names in &self.tests {
             let expanded = expand_world_set(names).map_err(anyhow::Error::msg)?;
             let overlap = expanded.iter().filter(|n| train_names.contains(n)).count();
@@ -102,12 +98,20 @@ impl HeldOut {
                     names.join(",")
                 );
             }
+            test_names.push((set_label(names), expanded));
+        }
+        eprintln!("rover-sim: building {} training worlds", train_names.len());
+        let train_tasks: Vec<Task> = resolve_set(&train_names)?
+            .into_iter()
+            .map(|t| t.task)
+            .collect();
+        let mut test_sets: Vec<(String, Vec<NamedTask>)> = Vec::new();
+        for (label, expanded) in test_names {
             eprintln!(
-                "rover-sim: building {} test worlds ({})",
-                expanded.len(),
-                set_label(names)
+                "rover-sim: building {} test worlds ({label})",
+                expanded.len()
             );
-            test_sets.push((set_label(names), resolve_set(&expanded)?));
+            test_sets.push((label, resolve_set(&expanded)?));
         }
         let grid = train_tasks[0].grid_size();
         let keys: Vec<(usize, u64)> = (0..self.configs.len())

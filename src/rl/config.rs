@@ -194,16 +194,20 @@ impl LearnerConfig {
     /// before `--set`: the size-independent egocentric input (a 9 x 9 patch), two hidden
     /// layers, a fixed budget in episodes (there is no one task to size it from, and no one
     /// greedy path to settle), and a larger replay and slower target for the many tasks.
+    /// Hidden [64, 64] with a gradient step every 8 environment steps: on 500 mixed worlds,
+    /// 12,000 episodes of it scored on held-out worlds as 4,000 of [128, 128] every 4 steps
+    /// did, in the same time, at 16-19k instead of 4-5k environment steps/s
+    /// (docs/generalisation.md).
     pub fn for_world_set(&self) -> LearnerConfig {
         LearnerConfig {
             encoding: Encoding::Egocentric { k: 9 },
-            hidden: vec![128, 128],
+            hidden: vec![64, 64],
             episodes: 20_000,
             stop_when_stable: 0,
             eval_every: 0,
             buffer_size: 200_000,
             learning_starts: 2_000,
-            train_frequency: 4,
+            train_frequency: 8,
             target_period: 1_000,
             learning_rate: 1e-3,
             learning_rate_end: 1e-4,

@@ -271,6 +271,11 @@ impl Learner {
         }
     }
 
+    /// Gradient steps taken so far.
+    pub fn gradient_steps(&self) -> u64 {
+        self.gradient_steps
+    }
+
     /// Whether the stop flag ended the last episode (it is not a finished one).
     pub fn was_stopped(&self) -> bool {
         self.stopped

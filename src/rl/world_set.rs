@@ -195,3 +195,67 @@ impl SetSummary {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::{GenKind, GenOptions, generate};
+    use crate::rl::Algo;
+
+    fn tiny_tasks(kind: GenKind, seeds: std::ops::Range<u64>) -> Vec<Task> {
+        let options = GenOptions {
+            size: (10.0, 10.0),
+            cells: (10, 10),
+            density: None,
+        };
+        seeds
+            .map(|s| Task::new(&generate(kind, s, &options).unwrap().world).unwrap())
+            .collect()
+    }
+
+    /// A small run on 40 tiny generated worlds plans on 30 it never saw (the test range),
+    /// far better than the same network untrained: what the benchmark measures, in small.
+    #[test]
+    fn a_policy_trained_on_tiny_worlds_reaches_goals_on_unseen_ones() {
+        let train = tiny_tasks(GenKind::Rocks, 0..40);
+        let test = tiny_tasks(GenKind::Rocks, 1_000_000..1_000_030);
+        let config = LearnerConfig {
+            episodes: 1_500,
+            hidden: vec![64, 64],
+            train_frequency: 8,
+            ..Algo::Ddqn.config().for_world_set()
+        };
+        let stop = Arc::new(AtomicBool::new(false));
+        let score_of = |episodes: usize| {
+            let config = LearnerConfig {
+                episodes,
+                ..config.clone()
+            };
+            let outcome =
+                train_on_set(&train, &config, SetDraw::default(), 3, stop.clone(), |_| {
+                    ControlFlow::Continue(())
+                });
+            let scores: Vec<TaskScore> = test.iter().map(|t| score(&outcome.policy, t)).collect();
+            SetSummary::of(&scores)
+        };
+        let untrained = score_of(1);
+        let trained = score_of(config.episodes);
+        eprintln!("untrained {untrained:?}\ntrained {trained:?}");
+        assert!(trained.success_rate >= 0.8, "{trained:?}");
+        assert!(
+            trained.success_rate >= untrained.success_rate + 0.3,
+            "{untrained:?}"
+        );
+        assert!(trained.mean_ratio.is_some_and(|r| r < 2.2), "{trained:?}");
+    }
+
+    #[test]
+    fn set_draws_are_checked() {
+        assert!(SetDraw::default().validate().is_ok());
+        let bad = SetDraw {
+            random_endpoints: 1.5,
+            ..SetDraw::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("--random-endpoints"));
+    }
+}

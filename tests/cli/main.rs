@@ -3,6 +3,7 @@
 mod bad_input;
 mod eval;
 mod failures;
+mod generalise;
 mod grid_figures;
 mod planners;
 mod rerun_logs;
