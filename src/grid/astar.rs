@@ -1,5 +1,6 @@
 //! A* on the 4-connected grid with unit move costs and the Manhattan heuristic (admissible and
-//! consistent there), so the path it returns is a shortest one: the optimum planners are judged by.
+//! consistent there), so the path it returns is a shortest one: the optimum planners are judged by;
+//! and the breadth-first distance field from one cell (generators, guided inputs).
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -48,6 +49,29 @@ pub fn shortest_path(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<Ve
         }
     }
     None
+}
+
+/// Moves from `from` to every cell over free 4-neighbours, by breadth-first search
+/// (`u32::MAX`: unreachable; a blocked `from` reaches nothing).
+pub fn distances_from(grid: &OccupancyGrid, from: Cell) -> Vec<u32> {
+    let mut distance = vec![u32::MAX; grid.cols() * grid.rows()];
+    if grid.is_blocked(from) {
+        return distance;
+    }
+    let mut queue = std::collections::VecDeque::new();
+    distance[grid.index(from)] = 0;
+    queue.push_back(from);
+    while let Some(cell) = queue.pop_front() {
+        let d = distance[grid.index(cell)];
+        for next in grid.free_neighbours(cell) {
+            let slot = &mut distance[grid.index(next)];
+            if *slot == u32::MAX {
+                *slot = d + 1;
+                queue.push_back(next);
+            }
+        }
+    }
+    distance
 }
 
 #[cfg(test)]
@@ -111,27 +135,4 @@ mod tests {
             }
         }
     }
-}
-
-/// Moves from `from` to every cell over free 4-neighbours, by breadth-first search
-/// (`u32::MAX`: unreachable; a blocked `from` reaches nothing).
-pub fn distances_from(grid: &OccupancyGrid, from: Cell) -> Vec<u32> {
-    let mut distance = vec![u32::MAX; grid.cols() * grid.rows()];
-    if grid.is_blocked(from) {
-        return distance;
-    }
-    let mut queue = std::collections::VecDeque::new();
-    distance[grid.index(from)] = 0;
-    queue.push_back(from);
-    while let Some(cell) = queue.pop_front() {
-        let d = distance[grid.index(cell)];
-        for next in grid.free_neighbours(cell) {
-            let slot = &mut distance[grid.index(next)];
-            if *slot == u32::MAX {
-                *slot = d + 1;
-                queue.push_back(next);
-            }
-        }
-    }
-    distance
 }

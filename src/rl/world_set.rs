@@ -75,7 +75,7 @@ pub fn train_on_set(
     let first = &envs[0];
     let mut learner = Learner::new(config.clone(), first, seed).stop_on(stop);
     // Its own stream, so that the learner's draws are those of a one-world run.
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_0F_3A11);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_F03A_1100);
     let started = std::time::Instant::now();
     let mut records = Vec::with_capacity(config.episodes);
     let mut stopped_early = false;
