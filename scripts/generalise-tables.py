@@ -59,7 +59,7 @@ def main():
     cross = {k: load(out / f"cross-{k}") for k in kinds}
     if any(cross.values()):
         sets = None
-        print("### Cross-generator matrix: success % on held-out worlds (mean over the planners and seeds run)\n")
+        print("### Cross-generator matrix: success % on held-out worlds (mean over the planners and seeds of each row)\n")
         for kind, result in cross.items():
             if not result:
                 continue
@@ -72,10 +72,14 @@ def main():
                 print("|---|" + "---|" * len(sets))
             print(f"| {kind} | " + " | ".join(fmt(mean(by_set.get(s, [])), ".1f") for s in sets) + " |")
         if main_result:
+            # The same planners as the matrix, from the main table's runs.
+            cross_algos = {algo for r in cross.values() if r for (_, algo) in rows(r)}
             by_set = {}
-            for (test_set, _), entries in rows(main_result).items():
-                by_set.setdefault(test_set, []).extend(100 * t["summary"]["success_rate"] for _, t in entries)
-            print("| mixed (main table, every planner) | " + " | ".join(fmt(mean(by_set.get(s, [])), ".1f") for s in sets) + " |")
+            for (test_set, algo), entries in rows(main_result).items():
+                if algo in cross_algos:
+                    by_set.setdefault(test_set, []).extend(100 * t["summary"]["success_rate"] for _, t in entries)
+            label = ", ".join(sorted(cross_algos))
+            print(f"| mixed (main table: {label}) | " + " | ".join(fmt(mean(by_set.get(s, [])), ".1f") for s in sets) + " |")
         print()
     guided = load(out / "guided")
     if guided:
