@@ -59,24 +59,8 @@ impl RunDir {
         report: &Report,
         grid: (usize, usize),
     ) -> Result<(), RunDirError> {
-        std::fs::create_dir_all(&self.path).map_err(|cause| RunDirError::CreateFolder {
-            path: self.path.clone(),
-            cause,
-        })?;
-        let io = RunDirError::Write;
-        let config = serde_json::to_string_pretty(outcome.policy.config())?;
-        write_atomically(&self.path.join("config.json"), config.as_bytes()).map_err(io)?;
-        write_atomically(
-            &self.path.join("episodes.csv"),
-            episodes_csv(&outcome.episodes).as_bytes(),
-        )
-        .map_err(io)?;
-        outcome
-            .policy
-            .save(&self.path.join("policy.safetensors"), grid, &report.world)?;
-        let report_json = serde_json::to_string_pretty(report)?;
-        write_atomically(&self.path.join("report.json"), report_json.as_bytes()).map_err(io)?;
-        Ok(())
+        self.write_training(outcome, grid, &report.world)?;
+        self.write_last("report.json", report)
     }
 
     /// Writes a world-set run: config.json, episodes.csv, policy.safetensors (`label` as its
@@ -87,6 +71,17 @@ impl RunDir {
         summary: &serde_json::Value,
         grid: (usize, usize),
         label: &str,
+    ) -> Result<(), RunDirError> {
+        self.write_training(outcome, grid, label)?;
+        self.write_last("set.json", summary)
+    }
+
+    /// The folder, config.json, episodes.csv and policy.safetensors.
+    fn write_training(
+        &self,
+        outcome: &TrainOutcome,
+        grid: (usize, usize),
+        world: &str,
     ) -> Result<(), RunDirError> {
         std::fs::create_dir_all(&self.path).map_err(|cause| RunDirError::CreateFolder {
             path: self.path.clone(),
@@ -102,10 +97,14 @@ impl RunDir {
         .map_err(io)?;
         outcome
             .policy
-            .save(&self.path.join("policy.safetensors"), grid, label)?;
-        let text = serde_json::to_string_pretty(summary)?;
-        write_atomically(&self.path.join("set.json"), text.as_bytes()).map_err(io)?;
+            .save(&self.path.join("policy.safetensors"), grid, world)?;
         Ok(())
+    }
+
+    /// The file that marks the run finished, written after every other.
+    fn write_last(&self, file: &str, value: &impl serde::Serialize) -> Result<(), RunDirError> {
+        let text = serde_json::to_string_pretty(value)?;
+        write_atomically(&self.path.join(file), text.as_bytes()).map_err(RunDirError::Write)
     }
 
     /// The report of a finished run (report.json is the last file a run writes; every other

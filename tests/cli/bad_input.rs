@@ -1,7 +1,7 @@
 //! Every bad world file and flag gets exit code 2, one line on stderr naming the problem,
 //! nothing on stdout, and no panic.
 
-use super::{rover_sim, stderr, stdout};
+use super::{assert_refused, rover_sim, stderr, stdout};
 
 const GOOD: &str = r#"World(
     name: "t",
@@ -172,20 +172,6 @@ fn unreachable_goal() {
 }
 
 /// A refused command line: exit code 2, one line on stderr, nothing on stdout, no panic.
-fn assert_refused(args: &[&str], expect: &str) {
-    let out = rover_sim(args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(stdout(&out).is_empty(), "{args:?}: nothing on stdout");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: one line: {err}"
-    );
-    assert!(err.contains(expect), "{args:?}: {err}");
-}
-
 #[test]
 fn missing_file_and_bad_flags() {
     assert_refused(&["grid", "--world", "no/such/world.ron"], "no such file");

@@ -1,20 +1,7 @@
 //! Generated worlds, world sets and policies that plan on worlds they never saw, through the
 //! real binary: `gen`, `gen:` names, `train` on a set, `plan` and `eval --test`.
 
-use super::{repo, rover_sim, stderr, stdout};
-
-fn assert_refused(args: &[&str], expect: &str) {
-    let out = rover_sim(args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: one line: {err}"
-    );
-    assert!(err.contains(expect), "{args:?}: {err}");
-}
+use super::{assert_refused, repo, rover_sim, stderr, stdout};
 
 #[test]
 fn gen_prints_the_same_world_every_time_and_it_loads() {
@@ -188,9 +175,19 @@ fn the_held_out_benchmark_writes_its_tables() {
 
 #[test]
 fn the_main_job_plans_an_unseen_world_with_the_shipped_generalist() {
-    let out = rover_sim(&["--world", "gen:orchard:1000003", "--pretrained", "--no-log", "--json"]);
+    let out = rover_sim(&[
+        "--world",
+        "gen:orchard:1000003",
+        "--pretrained",
+        "--no-log",
+        "--json",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(stderr(&out).contains("generalist"), "says so: {}", stderr(&out));
+    assert!(
+        stderr(&out).contains("generalist"),
+        "says so: {}",
+        stderr(&out)
+    );
     let report: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(report["world"], "gen-orchard-1000003");
     assert_eq!(report["planner"]["reached_goal"], true, "{report}");

@@ -55,3 +55,19 @@ pub fn stdout(out: &Output) -> String {
 pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// Runs the binary and checks that it refused: exit 2, nothing on stdout, no panic, one line
+/// on stderr containing `expect`.
+pub fn assert_refused(args: &[&str], expect: &str) {
+    let out = rover_sim(args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(stdout(&out).is_empty(), "{args:?}: nothing on stdout");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: one line: {err}"
+    );
+    assert!(err.contains(expect), "{args:?}: {err}");
+}
