@@ -288,6 +288,17 @@ impl GridEnv {
         self.agent
     }
 
+    /// Puts the agent on `cell` within the episode, as if it had moved there (the cell counts
+    /// as visited; no reward, no step): where a driven rover actually is.
+    pub fn enter(&mut self, cell: Cell) {
+        if let Some(action) = Action::between(self.agent, cell) {
+            self.last_moves = [action as u8, self.last_moves[0]];
+        }
+        self.agent = cell;
+        let i = self.grid.index(cell);
+        self.visited[i] = self.episode;
+    }
+
     /// What `action` would do from the current cell, without doing it.
     #[inline]
     pub fn peek(&self, action: Action) -> (MoveEvent, Cell) {

@@ -1,18 +1,19 @@
 //! From a task to a driven path: the cell path of a planner (A* or a policy's greedy rollout),
 //! then the one drive pipeline used by `drive` and the main job: cells -> waypoints ->
-//! (optionally) any-angle smoothing -> the rapier2d drive, blind or closed-loop with repairs
-//! by A* or the policy -> the execution report.
+//! (optionally) any-angle smoothing -> the rapier2d drive, blind, closed-loop with repairs by
+//! A* or the policy, or piloted by the policy cell by cell -> the execution report.
 
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::env::GridEnv;
 use crate::grid::{Cell, OccupancyGrid, Task, shortest_path};
 use crate::report::{ExecutionReport, json_as_written};
-use crate::rl::{GreedyPath, Policy};
+use crate::rl::{GreedyPath, Policy, SUCCESS_FACTOR};
 use crate::sim::{
-    AstarRepair, ExecuteOptions, Navigator, NavigatorConfig, Repair, Trajectory,
-    WaypointController, Waypoints, execute, execute_closed_loop,
+    AstarRepair, ExecuteOptions, Navigator, NavigatorConfig, Physics, Repair, Trajectory,
+    WaypointController, Waypoints, execute, execute_closed_loop, execute_piloted,
 };
 use crate::world::World;
 
@@ -41,7 +42,13 @@ pub struct Drive {
     pub options: ExecuteOptions,
     /// The closed loop's settings, when the plan was repaired while driving.
     pub navigator: Option<NavigatorConfig>,
+    /// Decisions a policy pilot took (one per cell entered), when one drove.
+    pub pilot_decisions: Option<usize>,
 }
+
+/// A policy pilot decides when the rover is within this share of a cell's short side of the
+/// centre of a cell it had not just decided in.
+pub const PILOT_REACH: f32 = 0.4;
 
 /// How to drive a path.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -54,6 +61,9 @@ pub struct DriveSettings {
     pub seed: u64,
     /// The closed loop's settings.
     pub navigator: NavigatorConfig,
+    /// Let the policy decide at every cell the rover enters (from where the rover really is
+    /// and the cells it has been in), instead of driving its first path.
+    pub policy_pilot: bool,
 }
 
 /// Proposes repairs by a policy's greedy rollout where its input shows the observed cells
@@ -139,7 +149,47 @@ pub fn drive_with(
         seed: settings.seed,
         ..ExecuteOptions::default()
     };
-    let trajectory = if settings.replan {
+    let mut pilot_decisions = None;
+    let trajectory = if let (true, Some(policy)) = (settings.policy_pilot, policy) {
+        let mut env = GridEnv::for_task(task, policy.config().reward);
+        let limit = SUCCESS_FACTOR * task.shortest_moves().max(1);
+        let (mut last, mut decisions) = (task.start, 0);
+        let trajectory = {
+            let (cw, ch) = task.grid.cell_size();
+            let reach = PILOT_REACH * cw.min(ch);
+            let mut pilot = |physics: &Physics| {
+                let state = physics.rover_state();
+                let cell = task.grid.cell_at(state.x, state.y);
+                let (cx, cy) = task.grid.cell_center(cell);
+                // A cell counts as reached near its centre, so that grazing a corner or
+                // riding a cell boundary is no decision.
+                let near = (state.x - cx).hypot(state.y - cy) <= reach;
+                if cell == last || !near || task.grid.is_blocked(cell) {
+                    return None;
+                }
+                last = cell;
+                if cell == task.goal {
+                    // Arrived: only the last metres to the goal's point are left.
+                    return Some(Waypoints::for_world(world, &task.grid, &[cell]));
+                }
+                decisions += 1;
+                env.enter(cell);
+                let cells = policy.greedy_from_here(&mut env.clone(), limit);
+                Some(Waypoints::for_world(world, &task.grid, &cells))
+            };
+            execute_piloted(
+                world,
+                &task.grid,
+                task.goal,
+                &waypoints,
+                &controller,
+                &options,
+                &mut pilot,
+            )
+        };
+        pilot_decisions = Some(decisions);
+        trajectory
+    } else if settings.replan {
         let mut astar = AstarRepair;
         let mut by_policy = policy.map(PolicyRepair::new);
         let repair: &mut dyn Repair = match &mut by_policy {
@@ -166,7 +216,8 @@ pub fn drive_with(
         smooth: settings.smooth,
         controller,
         options,
-        navigator: settings.replan.then_some(settings.navigator),
+        navigator: (settings.replan && pilot_decisions.is_none()).then_some(settings.navigator),
+        pilot_decisions,
     }
 }
 
@@ -180,6 +231,7 @@ impl Drive {
             "controller": json_as_written(&self.controller)?,
             "options": json_as_written(&self.options)?,
             "navigator": self.navigator.map(|n| json_as_written(&n)).transpose()?,
+            "policy_pilot_decisions": self.pilot_decisions,
         });
         Ok(ExecutionReport::new(&self.trajectory, Some(config)))
     }

@@ -329,8 +329,14 @@ pub struct DriveArgs {
     /// Close the loop: scan with the lidar, stop or slow for movers ahead, and repair the plan
     /// from the rover's cell when the path ahead is blocked (A*, or the policy where its input
     /// sees the observed cells). Without it the rover drives its first plan blind.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "closed_loop")]
     pub replan: bool,
+    /// Let the policy (`--policy`) drive cell by cell: at every cell the rover enters, the
+    /// policy picks the way on from where the rover really is and the cells it has been in,
+    /// instead of the rover following its first path. For policies with a size-independent
+    /// input (trained on a world set); the report counts the decisions.
+    #[arg(long, requires = "policy")]
+    pub closed_loop: bool,
     /// Seed of the movers' random parts (a patrol's phase, a wanderer's headings) and the
     /// lidar's noise: the same seed gives the same drive bit for bit.
     #[arg(long, default_value_t = 1)]

@@ -40,11 +40,21 @@ pub fn run() -> Result<()> {
     result.and(flushed)
 }
 
-/// A clap usage error as one line: its first line, without clap's `error: ` (the binary adds
+/// A clap usage error as one line: its first paragraph (a message, and what it lists on the
+/// lines below, such as missing arguments) joined, without clap's `error: ` (the binary adds
 /// its own prefix), pointing at `--help` for the usage clap would print below it.
 fn one_line(error: &clap::Error) -> String {
     let rendered = error.render().to_string();
-    let first = rendered.lines().next().unwrap_or("invalid arguments");
-    let first = first.strip_prefix("error: ").unwrap_or(first);
+    let paragraph: Vec<&str> = rendered
+        .lines()
+        .take_while(|line| !line.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    let joined = if paragraph.is_empty() {
+        "invalid arguments".to_string()
+    } else {
+        paragraph.join(" ")
+    };
+    let first = joined.strip_prefix("error: ").unwrap_or(&joined);
     format!("{first} (see --help)")
 }

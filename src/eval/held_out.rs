@@ -245,6 +245,7 @@ fn drive_sample(policy: &Policy, tasks: &[NamedTask], n: usize) -> Result<(usize
         replan: false,
         seed: 1,
         navigator: NavigatorConfig::default(),
+        policy_pilot: false,
     };
     let (mut driven, mut reached, mut collisions) = (0, 0, 0);
     for t in tasks.iter().take(n) {

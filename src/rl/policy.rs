@@ -89,7 +89,15 @@ impl Policy {
     /// The greedy (epsilon = 0) rollout from the start: cells from start on, ending at the goal
     /// or where the episode is cut off (reward floor, or 2 x cells steps).
     pub fn greedy_path(&self, env: &mut GridEnv) -> Vec<Cell> {
-        let mut path = vec![env.reset(None)];
+        env.reset(None);
+        let limit = 2 * env.grid().cols() * env.grid().rows();
+        self.greedy_from_here(env, limit)
+    }
+
+    /// The greedy rollout from the environment's current situation (its agent, visited
+    /// cells and last moves kept), at most `limit` steps: the cells from the agent's on.
+    pub fn greedy_from_here(&self, env: &mut GridEnv, limit: usize) -> Vec<Cell> {
+        let mut path = vec![env.agent()];
         let dim = self
             .config
             .encoding
@@ -97,7 +105,6 @@ impl Policy {
         let mut dense = vec![0.0; dim];
         let mut state = SparseBatch::new(1, dim);
         let mut act = Activations::new(self.net.sizes(), 1);
-        let limit = 2 * env.grid().cols() * env.grid().rows();
         let tabu = self.config.mask == ActionMask::Tabu;
         for _ in 0..limit {
             self.config.encoding.encode(env, &mut dense);

@@ -13,6 +13,7 @@ use super::movers::MoverPose;
 use super::navigator::{Guard, Navigator, Perception};
 use super::physics::{ContactEvent, Physics, PhysicsConfig};
 use super::waypoints::Waypoints;
+use crate::grid::{Cell, OccupancyGrid};
 use crate::world::World;
 
 /// How a drive is run.
@@ -52,15 +53,18 @@ pub enum Outcome {
     Collided,
     /// `max_sim_seconds` passed first.
     Timeout,
+    /// A pilot's last path ended short of the goal, and the rover stopped there.
+    Stranded,
 }
 
 impl Outcome {
-    /// `reached`, `collided` or `timeout`, as in the JSON report.
+    /// `reached`, `collided`, `timeout` or `stranded`, as in the JSON report.
     pub fn as_str(self) -> &'static str {
         match self {
             Outcome::Reached => "reached",
             Outcome::Collided => "collided",
             Outcome::Timeout => "timeout",
+            Outcome::Stranded => "stranded",
         }
     }
 }
@@ -131,7 +135,35 @@ pub fn execute(
     controller: &WaypointController,
     options: &ExecuteOptions,
 ) -> Trajectory {
-    drive_loop(world, waypoints, controller, options, None)
+    drive_loop(world, waypoints, controller, options, None, None)
+}
+
+/// What picks the path as the rover goes: called before every physics step, it returns new
+/// waypoints (followed from their start) when it has decided anew.
+pub type Pilot<'a> = dyn FnMut(&Physics) -> Option<Waypoints> + 'a;
+
+/// Drives like [`execute`], with `pilot` choosing the way as the rover goes (a policy
+/// deciding at each cell the rover enters).
+/// The drive is `Reached` only when the rover ends in `goal`'s cell of `grid`; a last path
+/// that ends short of it leaves the rover `Stranded`.
+pub fn execute_piloted(
+    world: &World,
+    grid: &OccupancyGrid,
+    goal: Cell,
+    waypoints: &Waypoints,
+    controller: &WaypointController,
+    options: &ExecuteOptions,
+    pilot: &mut Pilot<'_>,
+) -> Trajectory {
+    let mut trajectory = drive_loop(world, waypoints, controller, options, None, Some(pilot));
+    let at_goal = trajectory
+        .samples
+        .last()
+        .is_some_and(|s| grid.cell_at(s.x, s.y) == goal);
+    if trajectory.outcome == Outcome::Reached && !at_goal {
+        trajectory.outcome = Outcome::Stranded;
+    }
+    trajectory
 }
 
 /// Drives like [`execute`], with `navigator` in the loop: before each step it may scan,
@@ -144,7 +176,7 @@ pub fn execute_closed_loop(
     options: &ExecuteOptions,
     navigator: Navigator<'_>,
 ) -> Trajectory {
-    drive_loop(world, waypoints, controller, options, Some(navigator))
+    drive_loop(world, waypoints, controller, options, Some(navigator), None)
 }
 
 fn drive_loop(
@@ -153,6 +185,7 @@ fn drive_loop(
     controller: &WaypointController,
     options: &ExecuteOptions,
     mut navigator: Option<Navigator<'_>>,
+    mut pilot: Option<&mut Pilot<'_>>,
 ) -> Trajectory {
     let clock = Instant::now();
     let mut physics = Physics::new(world, &options.physics, options.seed);
@@ -176,6 +209,10 @@ fn drive_loop(
                 segment = 0;
             }
             guard = now;
+        }
+        if let Some(decided) = pilot.as_mut().and_then(|p| p(&physics)) {
+            waypoints = decided;
+            segment = 0;
         }
         let state = physics.rover_state();
         // Getting out of a mover's way, the rover may back up rather than turn round.

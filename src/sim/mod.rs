@@ -2,7 +2,10 @@
 //! waypoints, the waypoint controller, and the control loop (blind, or closed through a
 //! `Navigator` that senses and repairs the plan) that turns a planned path into a `Trajectory`.
 pub use controller::{Steering, WaypointController};
-pub use execute::{ExecuteOptions, Outcome, Sample, Trajectory, execute, execute_closed_loop};
+pub use execute::{
+    ExecuteOptions, Outcome, Pilot, Sample, Trajectory, execute, execute_closed_loop,
+    execute_piloted,
+};
 pub use lidar::{Beam, Lidar, Scan};
 pub use movers::{MoverMotion, MoverPose, SweepHit};
 pub use navigator::{

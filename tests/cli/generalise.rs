@@ -194,3 +194,45 @@ fn the_main_job_plans_an_unseen_world_with_the_shipped_generalist() {
     assert_eq!(report["execution"]["reached"], true, "{report}");
     assert_eq!(report["execution"]["collisions"], 0, "{report}");
 }
+
+#[test]
+fn the_generalist_drives_closed_loop_deciding_at_every_cell() {
+    let policy = repo("assets/policies/generalist.safetensors");
+    let policy = policy.to_str().unwrap();
+    let out = rover_sim(&[
+        "drive",
+        "--world",
+        "gen:rooms:1000002",
+        "--policy",
+        policy,
+        "--closed-loop",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let execution = &report["execution"];
+    assert_eq!(execution["outcome"], "reached", "{report}");
+    assert_eq!(execution["collisions"], 0, "{report}");
+    // One decision per cell reached between the start and the goal.
+    let moves = report["planner"]["path_length"].as_u64().unwrap();
+    let decisions = execution["config"]["policy_pilot_decisions"]
+        .as_u64()
+        .unwrap();
+    assert!(
+        decisions + 5 >= moves && decisions <= 2 * moves,
+        "{decisions} decisions, {moves} moves"
+    );
+    assert_refused(&["drive", "--world", "simple", "--closed-loop"], "--policy");
+    assert_refused(
+        &[
+            "drive",
+            "--world",
+            "simple",
+            "--policy",
+            policy,
+            "--closed-loop",
+            "--replan",
+        ],
+        "--replan",
+    );
+}

@@ -51,6 +51,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         replan: args.replan,
         seed: args.seed,
         navigator: navigator_config(&args.nav)?,
+        policy_pilot: args.closed_loop,
     };
     let driven = drive_with(&world, &task, &path.cells, &settings, policy.as_ref());
     let mut report = Report::new(&world.name, &task);
