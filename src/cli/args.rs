@@ -154,6 +154,10 @@ pub struct RunArgs {
     /// Drive the first plan blind even in a world with movers.
     #[arg(long)]
     pub no_replan: bool,
+    /// Let the policy drive cell by cell (as `drive --closed-loop`): at every cell the rover
+    /// reaches, the policy picks the way on from where the rover really is.
+    #[arg(long, conflicts_with = "replan")]
+    pub closed_loop: bool,
     /// Episodes between Q-map snapshots in the log (default: a twentieth of the episodes).
     #[arg(long, value_name = "K")]
     pub q_map_every: Option<usize>,

@@ -131,6 +131,8 @@ pub struct MainJob {
     pub smooth: bool,
     /// Drive closed-loop.
     pub replan: bool,
+    /// Let the policy decide at every cell the rover reaches.
+    pub closed_loop: bool,
     /// Where the Rerun log goes.
     pub log: LogTarget,
     /// Where to write each trained planner's run folder, if anywhere.
@@ -200,7 +202,9 @@ impl MainJob {
             bail!("--save {}: is a folder, expected FILE.rrd", path.display());
         }
         Ok(MainJob {
-            replan: args.replan || (!world.movers.is_empty() && !args.no_replan),
+            replan: args.replan
+                || (!world.movers.is_empty() && !args.no_replan && !args.closed_loop),
+            closed_loop: args.closed_loop,
             world,
             task,
             seed: args.seed,

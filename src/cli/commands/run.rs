@@ -131,6 +131,7 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
         smooth: config.smooth,
         replan: config.replan,
         seed: config.seed,
+        policy_pilot: config.closed_loop,
         ..DriveSettings::default()
     };
     let policy = match &config.planners {
