@@ -427,6 +427,11 @@ pub enum Encoding {
     Egocentric {
         /// Patch side in cells (odd).
         k: usize,
+        /// A wider, coarser view as well (0: none): `coarse` x `coarse` blocks of k x k cells
+        /// centred on the agent (the fine patch is the middle block), each as the share of
+        /// its cells blocked or off-grid and the share visited: 2 coarse^2 more inputs.
+        #[serde(default, skip_serializing_if = "is_zero")]
+        coarse: usize,
     },
     /// `Egocentric` plus the first move of a shortest path to the goal, one-hot (4 more
     /// inputs): an A*-guided policy, a different claim from an unguided one.
@@ -464,7 +469,7 @@ impl Encoding {
     pub fn patch_side(self) -> Option<usize> {
         match self {
             Encoding::LocalPatch { k }
-            | Encoding::Egocentric { k }
+            | Encoding::Egocentric { k, .. }
             | Encoding::EgocentricGuided { k } => Some(k),
             _ => None,
         }
@@ -477,7 +482,7 @@ impl Encoding {
             Encoding::OneHot | Encoding::WholeGrid => cols * rows,
             Encoding::OneHotNeighbours => cols * rows + 8,
             Encoding::LocalPatch { k } => 2 * k * k + 4,
-            Encoding::Egocentric { k } => 3 * k * k + 12,
+            Encoding::Egocentric { k, coarse } => 3 * k * k + 12 + 2 * coarse * coarse,
             Encoding::EgocentricGuided { k } => 3 * k * k + 16,
         }
     }
@@ -544,7 +549,13 @@ impl Encoding {
                 out[base + 2] = a.col as f32 * sx;
                 out[base + 3] = a.row as f32 * sy;
             }
-            Encoding::Egocentric { k } | Encoding::EgocentricGuided { k } => {
+            Encoding::Egocentric { k, coarse } => {
+                encode_egocentric(env, k, out);
+                if coarse > 0 {
+                    encode_coarse(env, k, coarse, &mut out[3 * k * k + 12..]);
+                }
+            }
+            Encoding::EgocentricGuided { k } => {
                 encode_egocentric(env, k, out);
                 if let Encoding::EgocentricGuided { .. } = self {
                     let base = 3 * k * k + 12;
@@ -567,6 +578,46 @@ impl Encoding {
                 }
                 out[grid.index(a)] = 1.0;
             }
+        }
+    }
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
+/// The coarse view of [`Encoding::Egocentric`]: per block of k x k cells, the share blocked
+/// (off-grid counts as blocked) and the share visited.
+fn encode_coarse(env: &GridEnv, k: usize, coarse: usize, out: &mut [f32]) {
+    let grid = env.grid();
+    let a = env.agent();
+    let (half, span) = ((coarse / 2) as i32, k as i32);
+    let per_cell = 1.0 / (k * k) as f32;
+    let mut i = 0;
+    for br in -half..=half {
+        for bc in -half..=half {
+            let (c0, r0) = (
+                a.col as i32 + bc * span - span / 2,
+                a.row as i32 + br * span - span / 2,
+            );
+            let (mut blocked, mut visited) = (0.0, 0.0);
+            for r in r0..r0 + span {
+                for c in c0..c0 + span {
+                    if !grid.contains(c, r) {
+                        blocked += per_cell;
+                        continue;
+                    }
+                    let cell = Cell::new(c as u16, r as u16);
+                    if grid.is_blocked(cell) {
+                        blocked += per_cell;
+                    } else if env.is_visited(cell) {
+                        visited += per_cell;
+                    }
+                }
+            }
+            out[i] = blocked;
+            out[coarse * coarse + i] = visited;
+            i += 1;
         }
     }
 }
@@ -796,7 +847,7 @@ mod tests {
             )
         };
         for encoding in [
-            Encoding::Egocentric { k: 5 },
+            Encoding::Egocentric { k: 5, coarse: 0 },
             Encoding::EgocentricGuided { k: 5 },
         ] {
             let (mut small, mut large) = (env_on(9, 7, (3, 2)), env_on(30, 22, (17, 11)));
@@ -839,5 +890,49 @@ mod tests {
         assert_eq!(env.goal_distance(cell), Some(3));
         assert_eq!(guided[87 + next as usize], 1.0);
         assert_eq!(guided[87..91].iter().sum::<f32>(), 1.0);
+    }
+
+    /// The coarse view: blocks of k x k cells around the agent, share blocked (off-grid counts)
+    /// and share visited, left to right from the bottom row of blocks.
+    #[test]
+    fn the_coarse_view_counts_blocked_and_visited_shares_per_block() {
+        let mut blocked = vec![false; 9 * 9];
+        // Two cells of the block right of the centre block (cols 5..8, rows 3..6).
+        blocked[4 * 9 + 6] = true;
+        blocked[5 * 9 + 7] = true;
+        let grid = OccupancyGrid::from_blocked(9, 9, 1.0, blocked);
+        let mut env = GridEnv::new(
+            grid,
+            Cell::new(4, 4),
+            Cell::new(8, 8),
+            RewardPreset::Shortest,
+        );
+        env.step(Action::Up);
+        env.step(Action::Down);
+        let encoding = Encoding::Egocentric { k: 3, coarse: 3 };
+        assert_eq!(encoding.dim(9, 9), 3 * 9 + 12 + 18);
+        let mut out = vec![0.0; encoding.dim(9, 9)];
+        encoding.encode(&env, &mut out);
+        let (blocked, visited) = (&out[39..48], &out[48..57]);
+        assert!((blocked[5] - 2.0 / 9.0).abs() < 1e-6, "{blocked:?}");
+        assert_eq!(
+            blocked.iter().filter(|b| **b > 0.0).count(),
+            1,
+            "{blocked:?}"
+        );
+        // The agent's cell (4, 4) and (4, 5) are in the centre block.
+        assert!((visited[4] - 2.0 / 9.0).abs() < 1e-6, "{visited:?}");
+        // Off the grid counts as blocked: from (1, 1) the lower-left block is all outside.
+        let mut corner = GridEnv::new(
+            OccupancyGrid::from_blocked(9, 9, 1.0, vec![false; 81]),
+            Cell::new(1, 1),
+            Cell::new(8, 8),
+            RewardPreset::Shortest,
+        );
+        corner.step(Action::Right);
+        corner.step(Action::Left);
+        encoding.encode(&corner, &mut out);
+        assert_eq!(out[39], 1.0, "lower-left block off the grid");
+        assert_eq!(out[39 + 4], 0.0, "centre block inside the grid and free");
     }
 }

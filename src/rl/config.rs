@@ -200,7 +200,7 @@ impl LearnerConfig {
     /// (docs/generalisation.md).
     pub fn for_world_set(&self) -> LearnerConfig {
         LearnerConfig {
-            encoding: Encoding::Egocentric { k: 9 },
+            encoding: Encoding::Egocentric { k: 9, coarse: 0 },
             hidden: vec![64, 64],
             episodes: 20_000,
             stop_when_stable: 0,
