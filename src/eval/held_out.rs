@@ -43,6 +43,8 @@ pub struct HeldOut {
     pub out: PathBuf,
     /// Set on Ctrl-C.
     pub stop: Arc<AtomicBool>,
+    /// Progress over every run's episodes; what the benchmark says goes above it.
+    pub progress: indicatif::ProgressBar,
 }
 
 /// One test set's result for one run.
@@ -83,8 +85,9 @@ impl HeldOut {
     /// Builds every world, trains every run, scores and writes the outputs.
     pub fn run(&self) -> Result<Vec<HeldOutRun>> {
         let train_names = expand_world_set(&self.train).map_err(anyhow::Error::msg)?;
+        let bar = &self.progress;
         if let Some(warning) = test_seed_warning(&train_names) {
-            eprintln!("rover-sim: warning: {warning}");
+            say(bar, format!("rover-sim: warning: {warning}"));
         }
         let train_label = set_label(&self.train);
         // Every name is checked before any world is built.
@@ -100,16 +103,22 @@ impl HeldOut {
             }
             test_names.push((set_label(names), expanded));
         }
-        eprintln!("rover-sim: building {} training worlds", train_names.len());
+        say(
+            bar,
+            format!("rover-sim: building {} training worlds", train_names.len()),
+        );
         let train_tasks: Vec<Task> = resolve_set(&train_names)?
             .into_iter()
             .map(|t| t.task)
             .collect();
         let mut test_sets: Vec<(String, Vec<NamedTask>)> = Vec::new();
         for (label, expanded) in test_names {
-            eprintln!(
-                "rover-sim: building {} test worlds ({label})",
-                expanded.len()
+            say(
+                bar,
+                format!(
+                    "rover-sim: building {} test worlds ({label})",
+                    expanded.len()
+                ),
             );
             test_sets.push((label, resolve_set(&expanded)?));
         }
@@ -117,6 +126,8 @@ impl HeldOut {
         let keys: Vec<(usize, u64)> = (0..self.configs.len())
             .flat_map(|c| (1..=self.seeds).map(move |s| (c, s)))
             .collect();
+        let episodes: usize = self.configs.iter().map(|c| c.episodes).sum();
+        bar.set_length(episodes as u64 * self.seeds);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(self.jobs.max(1))
             .build()?;
@@ -130,7 +141,10 @@ impl HeldOut {
                         self.draw,
                         seed,
                         self.stop.clone(),
-                        |_| std::ops::ControlFlow::Continue(()),
+                        |_| {
+                            bar.inc(1);
+                            std::ops::ControlFlow::Continue(())
+                        },
                     );
                     if outcome.stopped_early {
                         bail!("interrupted");
@@ -163,17 +177,20 @@ impl HeldOut {
                         });
                         scores.push(set_scores);
                     }
-                    eprintln!(
-                        "rover-sim: {} seed {seed}: {}",
-                        config.algo,
-                        tests
-                            .iter()
-                            .map(|t| format!(
-                                "{} {}/{}",
-                                t.set, t.summary.successes, t.summary.tasks
-                            ))
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                    say(
+                        bar,
+                        format!(
+                            "rover-sim: {} seed {seed}: {}",
+                            config.algo,
+                            tests
+                                .iter()
+                                .map(|t| format!(
+                                    "{} {}/{}",
+                                    t.set, t.summary.successes, t.summary.tasks
+                                ))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
                     );
                     Ok(HeldOutRun {
                         algo: config.algo.clone(),
@@ -188,6 +205,7 @@ impl HeldOut {
                 })
                 .collect()
         });
+        bar.finish_and_clear();
         let runs: Vec<HeldOutRun> = runs.into_iter().collect::<Result<_>>()?;
         self.write(&train_label, train_names.len(), &test_sets, &runs)?;
         Ok(runs)
@@ -235,6 +253,11 @@ impl HeldOut {
         write_atomically(&self.out.join("held-out.md"), md.as_bytes())?;
         Ok(())
     }
+}
+
+/// A line on stderr above the progress bar (shown whether or not the bar is drawn).
+fn say(bar: &indicatif::ProgressBar, line: String) {
+    bar.suspend(|| eprintln!("{line}"));
 }
 
 /// Drives the greedy paths of the first `n` worlds of `tasks` (those that reach the goal are

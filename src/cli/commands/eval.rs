@@ -49,6 +49,7 @@ fn held_out_command(args: &EvalArgs) -> Result<()> {
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
         out: args.out.clone(),
         stop: interrupted(),
+        progress: episode_progress(0, "eval --test"),
     };
     let runs = held_out.run()?;
     writeln!(
