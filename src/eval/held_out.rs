@@ -14,13 +14,10 @@ use serde::Serialize;
 
 use crate::atomic_write::write_atomically;
 use crate::generate::{NamedTask, expand_world_set, resolve_set, set_label, test_seed_warning};
-use crate::grid::Task;
+use crate::grid::{Cell, Task};
 use crate::plan::{DriveSettings, drive_with};
-use crate::rl::{
-    LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set,
-};
+use crate::rl::{LearnerConfig, SetDraw, SetSummary, TaskScore, greedy_rollout, train_on_set};
 use crate::rundir::RunDir;
-use crate::sim::NavigatorConfig;
 use crate::world::World;
 
 /// A held-out benchmark, validated.
@@ -160,12 +157,17 @@ impl HeldOut {
                     let mut tests = Vec::new();
                     let mut scores = Vec::new();
                     for (label, tasks) in &test_sets {
+                        let paths: Vec<Vec<Cell>> = tasks
+                            .iter()
+                            .map(|t| greedy_rollout(policy, &t.task))
+                            .collect();
                         let set_scores: Vec<(String, TaskScore)> = tasks
                             .iter()
-                            .map(|t| (t.name.to_string(), score(policy, &t.task)))
+                            .zip(&paths)
+                            .map(|(t, path)| (t.name.to_string(), TaskScore::of(&t.task, path)))
                             .collect();
                         let (driven, driven_reached, driven_collisions) =
-                            drive_sample(policy, tasks, self.drive_sample)?;
+                            drive_sample(tasks, &paths, self.drive_sample)?;
                         let plain: Vec<TaskScore> =
                             set_scores.iter().map(|(_, s)| s.clone()).collect();
                         tests.push(TestResult {
@@ -260,24 +262,24 @@ fn say(bar: &indicatif::ProgressBar, line: String) {
     bar.suspend(|| eprintln!("{line}"));
 }
 
-/// Drives the greedy paths of the first `n` worlds of `tasks` (those that reach the goal are
-/// driven as far as they go; the others are not driven): (driven, reached clean, contacts).
-fn drive_sample(policy: &Policy, tasks: &[NamedTask], n: usize) -> Result<(usize, usize, usize)> {
+/// Drives the greedy `paths` of the first `n` worlds of `tasks` (those that reach the goal;
+/// the others are not driven): (driven, reached clean, contacts).
+fn drive_sample(
+    tasks: &[NamedTask],
+    paths: &[Vec<Cell>],
+    n: usize,
+) -> Result<(usize, usize, usize)> {
     let settings = DriveSettings {
-        smooth: false,
-        replan: false,
         seed: 1,
-        navigator: NavigatorConfig::default(),
-        policy_pilot: false,
+        ..DriveSettings::default()
     };
     let (mut driven, mut reached, mut collisions) = (0, 0, 0);
-    for t in tasks.iter().take(n) {
-        let cells = greedy_rollout(policy, &t.task);
+    for (t, cells) in tasks.iter().zip(paths).take(n) {
         if cells.last() != Some(&t.task.goal) {
             continue;
         }
         let world = World::resolve(&t.name.to_string())?;
-        let drive = drive_with(&world, &t.task, &cells, &settings, None);
+        let drive = drive_with(&world, &t.task, cells, &settings, None);
         let report = drive.report()?;
         driven += 1;
         reached += (report.reached && report.collisions == 0) as usize;

@@ -137,6 +137,14 @@ pub struct TaskScore {
 }
 
 impl TaskScore {
+    /// The score of a rollout `path` (from [`greedy_rollout`]) on `task`.
+    pub fn of(task: &Task, path: &[Cell]) -> TaskScore {
+        TaskScore {
+            shortest: task.shortest_moves(),
+            moves: (path.last() == Some(&task.goal)).then(|| path.len() - 1),
+        }
+    }
+
     /// Path length over A* length, for a success.
     pub fn ratio(&self) -> Option<f64> {
         self.moves.map(|m| m as f64 / self.shortest.max(1) as f64)
@@ -153,11 +161,7 @@ pub fn greedy_rollout(policy: &Policy, task: &Task) -> Vec<Cell> {
 
 /// The score of `policy` on `task`.
 pub fn score(policy: &Policy, task: &Task) -> TaskScore {
-    let path = greedy_rollout(policy, task);
-    TaskScore {
-        shortest: task.shortest_moves(),
-        moves: (path.last() == Some(&task.goal)).then(|| path.len() - 1),
-    }
+    TaskScore::of(task, &greedy_rollout(policy, task))
 }
 
 /// Success share, mean and worst length ratio over the successes, of a set of scores.

@@ -14,7 +14,7 @@ use crate::error::Interrupted;
 use crate::generate::{WorldName, expand_world_set, resolve_set, set_label, test_seed_warning};
 use crate::grid::Task;
 use crate::report::{PlannerReport, Report};
-use crate::rl::{SetDraw, SetSummary, TaskScore, score, train_on_set, train_until};
+use crate::rl::{SetDraw, SetSummary, TaskScore, TrainOutcome, score, train_on_set, train_until};
 use crate::rundir::RunDir;
 
 /// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
@@ -65,15 +65,7 @@ pub fn train(args: &TrainArgs) -> Result<()> {
             dir.path().display()
         )?;
     }
-    if trained.outcome.stopped_early {
-        return Err(Interrupted(format!(
-            "interrupted after {} episodes; what was trained is saved in {}",
-            trained.outcome.episodes.len(),
-            dir.path().display()
-        ))
-        .into());
-    }
-    Ok(())
+    finished(&trained.outcome, &dir)
 }
 
 /// Trains `--algo` on the world set of `--world` into `--out/<set>__<algo>__<seed>/`.
@@ -138,6 +130,18 @@ fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()
             dir.path().display()
         )?;
     }
+    finished(&outcome, &dir)
+}
+
+/// Warns when a training world is a generated one of the held-out test range.
+fn warn_test_seeds(names: &[WorldName]) {
+    if let Some(warning) = test_seed_warning(names) {
+        eprintln!("rover-sim: warning: {warning}");
+    }
+}
+
+/// Ok for a run that ran to its end; the interruption, saying where the run is, otherwise.
+fn finished(outcome: &TrainOutcome, dir: &RunDir) -> Result<()> {
     if outcome.stopped_early {
         return Err(Interrupted(format!(
             "interrupted after {} episodes; what was trained is saved in {}",
@@ -147,11 +151,4 @@ fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()
         .into());
     }
     Ok(())
-}
-
-/// Warns when a training world is a generated one of the held-out test range.
-fn warn_test_seeds(names: &[WorldName]) {
-    if let Some(warning) = test_seed_warning(names) {
-        eprintln!("rover-sim: warning: {warning}");
-    }
 }
