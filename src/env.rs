@@ -1,11 +1,12 @@
 //! `GridEnv`: the paper's grid task (section III) as a Gymnasium-style environment.
 //! Owns the reward presets (docs/metrics.md), the cut-off rule as truncation, visited-cell
-//! tracking and the observation encodings the planners choose from. A step is a few array
-//! look-ups and never allocates.
+//! tracking, the world's movers when it is trained with them (a collision with one ends the
+//! episode), and the observation encodings the planners choose from. A step is a few array
+//! look-ups and never allocates (with movers: once their cells for that move are computed).
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{Cell, OccupancyGrid, Task};
+use crate::grid::{Cell, GridMovers, MoverDraw, OccupancyGrid, Task};
 
 /// The four moves. `Up` is +row (toward +y).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -64,6 +65,9 @@ pub enum MoveEvent {
     OffGrid,
     /// Entered the goal cell; the episode ends.
     Goal,
+    /// Moved into a mover's cell, was moved into by a mover, or swapped cells with one: the
+    /// blocked reward, and the episode ends without reaching the goal.
+    MoverHit,
 }
 
 /// Net reward per event (the paper's +0.25 / -0.05 / ... already added up).
@@ -91,6 +95,7 @@ impl RewardTable {
             MoveEvent::Blocked => self.blocked,
             MoveEvent::OffGrid => self.off_grid,
             MoveEvent::Goal => self.goal,
+            MoveEvent::MoverHit => self.blocked,
         }
     }
 }
@@ -147,7 +152,7 @@ pub struct Step {
     pub reward: f32,
     /// What the move did (to score it under another preset, e.g. `paper` for the tables).
     pub event: MoveEvent,
-    /// The goal was reached: no bootstrap past this step.
+    /// The episode ended (the goal, or a mover hit): no bootstrap past this step.
     pub terminated: bool,
     /// Cut off (total reward below the floor, or the step limit): not terminal.
     pub truncated: bool,
@@ -174,6 +179,8 @@ pub struct GridEnv {
     last_moves: [u8; 2],
     /// Moves from each cell to the goal over free cells (`u32::MAX`: cut off from it).
     goal_distance: Vec<u32>,
+    /// The world's movers, when the task is trained with them.
+    movers: Option<GridMovers>,
 }
 
 /// `last_moves` entry for "no move yet".
@@ -194,6 +201,7 @@ impl GridEnv {
             steps: 0,
             last_moves: [NO_MOVE; 2],
             goal_distance: Vec::new(),
+            movers: None,
             grid,
             start,
             goal,
@@ -248,6 +256,50 @@ impl GridEnv {
         GridEnv::new(task.grid.clone(), task.start, task.goal, preset)
     }
 
+    /// Adds the task's movers (none when its world has none), as `draw` chooses them: each
+    /// move then steps them too, and meeting one ends the episode.
+    pub fn with_task_movers(mut self, task: &Task, draw: MoverDraw) -> GridEnv {
+        self.movers = task
+            .movers_of
+            .as_ref()
+            .map(|world| GridMovers::new(world.clone(), &self.grid, draw));
+        self.reset(None);
+        self
+    }
+
+    /// A copy for greedy evaluations during training: the same task, and with movers those
+    /// of the run's own seed every episode instead of the drawn training variants.
+    pub fn for_evaluation(&self) -> GridEnv {
+        let mut env = self.clone();
+        env.movers = self.movers.as_ref().map(GridMovers::for_evaluation);
+        env.reset(None);
+        env
+    }
+
+    /// Whether the episodes meet movers.
+    pub fn has_movers(&self) -> bool {
+        self.movers.is_some()
+    }
+
+    /// The movers' cells now (after `steps` moves); empty without movers.
+    pub fn mover_cells(&self) -> &[Cell] {
+        self.movers
+            .as_ref()
+            .map_or(&[], |m| m.cells_at(self.steps as usize))
+    }
+
+    /// The movers' cells one move ago (at the episode's start: where they are now).
+    pub fn mover_cells_before(&self) -> &[Cell] {
+        self.movers
+            .as_ref()
+            .map_or(&[], |m| m.cells_at((self.steps as usize).saturating_sub(1)))
+    }
+
+    /// The drive seed of the movers this episode meets.
+    pub fn mover_seed(&self) -> Option<u64> {
+        self.movers.as_ref().map(GridMovers::seed)
+    }
+
     /// Also truncate episodes after `max_steps` steps (0 removes the limit).
     pub fn with_max_steps(mut self, max_steps: u32) -> GridEnv {
         self.max_steps = max_steps;
@@ -273,6 +325,9 @@ impl GridEnv {
         self.last_moves = [NO_MOVE; 2];
         let i = self.grid.index(self.start);
         self.visited[i] = self.episode;
+        if let Some(movers) = &mut self.movers {
+            movers.reset();
+        }
         self.agent
     }
 
@@ -323,7 +378,23 @@ impl GridEnv {
     /// Applies one move.
     #[inline]
     pub fn step(&mut self, action: Action) -> Step {
-        let (event, next) = self.peek(action);
+        let (mut event, mut next) = self.peek(action);
+        if let Some(movers) = &mut self.movers {
+            let k = self.steps as usize;
+            movers.ensure(k + 1);
+            let (before, after) = (movers.cells_at(k), movers.cells_at(k + 1));
+            let entered = after.contains(&next);
+            let swapped = next != self.agent
+                && before
+                    .iter()
+                    .zip(after)
+                    .any(|(b, a)| *b == next && *a == self.agent);
+            if entered || swapped {
+                // Met on the way: the agent is not counted as having arrived.
+                event = MoveEvent::MoverHit;
+                next = self.agent;
+            }
+        }
         self.agent = next;
         let i = self.grid.index(next);
         self.visited[i] = self.episode;
@@ -331,7 +402,7 @@ impl GridEnv {
         self.total_reward += reward;
         self.steps += 1;
         self.last_moves = [action as u8, self.last_moves[0]];
-        let terminated = event == MoveEvent::Goal;
+        let terminated = matches!(event, MoveEvent::Goal | MoveEvent::MoverHit);
         let truncated = !terminated
             && (self.total_reward < self.reward_floor
                 || (self.max_steps > 0 && self.steps >= self.max_steps));
@@ -432,6 +503,11 @@ pub enum Encoding {
         /// its cells blocked or off-grid and the share visited: 2 coarse^2 more inputs.
         #[serde(default, skip_serializing_if = "is_zero")]
         coarse: usize,
+        /// Two more k x k layers (after the coarse view): the movers' cells now and one move
+        /// ago, so that a policy trained with movers sees them and where they go: 2 k^2 more
+        /// inputs.
+        #[serde(default, skip_serializing_if = "is_false")]
+        movers: bool,
     },
     /// `Egocentric` plus the first move of a shortest path to the goal, one-hot (4 more
     /// inputs): an A*-guided policy, a different claim from an unguided one.
@@ -482,7 +558,9 @@ impl Encoding {
             Encoding::OneHot | Encoding::WholeGrid => cols * rows,
             Encoding::OneHotNeighbours => cols * rows + 8,
             Encoding::LocalPatch { k } => 2 * k * k + 4,
-            Encoding::Egocentric { k, coarse } => 3 * k * k + 12 + 2 * coarse * coarse,
+            Encoding::Egocentric { k, coarse, movers } => {
+                3 * k * k + 12 + 2 * coarse * coarse + if movers { 2 * k * k } else { 0 }
+            }
             Encoding::EgocentricGuided { k } => 3 * k * k + 16,
         }
     }
@@ -522,7 +600,7 @@ impl Encoding {
                     match env.peek(action).0 {
                         MoveEvent::Blocked | MoveEvent::OffGrid => out[base + 2 * i] = 1.0,
                         MoveEvent::Revisit => out[base + 2 * i + 1] = 1.0,
-                        MoveEvent::Fresh | MoveEvent::Goal => {}
+                        MoveEvent::Fresh | MoveEvent::Goal | MoveEvent::MoverHit => {}
                     }
                 }
             }
@@ -549,10 +627,15 @@ impl Encoding {
                 out[base + 2] = a.col as f32 * sx;
                 out[base + 3] = a.row as f32 * sy;
             }
-            Encoding::Egocentric { k, coarse } => {
+            Encoding::Egocentric { k, coarse, movers } => {
                 encode_egocentric(env, k, out);
+                let base = 3 * k * k + 12;
                 if coarse > 0 {
-                    encode_coarse(env, k, coarse, &mut out[3 * k * k + 12..]);
+                    encode_coarse(env, k, coarse, &mut out[base..]);
+                }
+                if movers {
+                    let at = base + 2 * coarse * coarse;
+                    encode_movers(env, k, &mut out[at..at + 2 * k * k]);
                 }
             }
             Encoding::EgocentricGuided { k } => {
@@ -584,6 +667,30 @@ impl Encoding {
 
 fn is_zero(v: &usize) -> bool {
     *v == 0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+/// The mover layers of [`Encoding::Egocentric`]: 1 where a mover is in the k x k patch now,
+/// and in the next layer where one was a move ago.
+fn encode_movers(env: &GridEnv, k: usize, out: &mut [f32]) {
+    out.fill(0.0);
+    let a = env.agent();
+    let half = (k / 2) as i32;
+    for (layer, cells) in [env.mover_cells(), env.mover_cells_before()]
+        .into_iter()
+        .enumerate()
+    {
+        for m in cells {
+            let (dc, dr) = (m.col as i32 - a.col as i32, m.row as i32 - a.row as i32);
+            if dc.abs() <= half && dr.abs() <= half {
+                let i = ((dr + half) as usize) * k + (dc + half) as usize;
+                out[layer * k * k + i] = 1.0;
+            }
+        }
+    }
 }
 
 /// The coarse view of [`Encoding::Egocentric`]: per block of k x k cells, the share blocked
@@ -662,6 +769,26 @@ fn encode_egocentric(env: &GridEnv, k: usize, out: &mut [f32]) {
             out[base + 4 + 4 * slot + m as usize] = 1.0;
         }
     }
+}
+
+#[cfg(test)]
+/// A 12 x 3 field of 1 m cells, start (0, 1), goal (11, 1), and a mover pacing 0.2 m
+/// inside cell (6, 1): it never leaves that cell, so walking the middle row meets it.
+pub(crate) fn pacing_field() -> Task {
+    let text = r#"World(
+        name: "pacing",
+        size: (12.0, 3.0),
+        grid: (cols: 12, rows: 3),
+        start: (0.5, 1.5),
+        goal: (11.5, 1.5),
+        obstacles: [],
+        movers: [Mover(
+            shape: Circle(radius: 0.3),
+            behaviour: Patrol(points: [(6.4, 1.5), (6.6, 1.5)], speed: 0.05, cycle: PingPong),
+        )],
+    )"#;
+    let world = crate::world::World::from_ron(text, std::path::Path::new("pacing.ron")).unwrap();
+    Task::new(&world).unwrap()
 }
 
 #[cfg(test)]
@@ -847,7 +974,11 @@ mod tests {
             )
         };
         for encoding in [
-            Encoding::Egocentric { k: 5, coarse: 0 },
+            Encoding::Egocentric {
+                k: 5,
+                coarse: 0,
+                movers: false,
+            },
             Encoding::EgocentricGuided { k: 5 },
         ] {
             let (mut small, mut large) = (env_on(9, 7, (3, 2)), env_on(30, 22, (17, 11)));
@@ -909,7 +1040,11 @@ mod tests {
         );
         env.step(Action::Up);
         env.step(Action::Down);
-        let encoding = Encoding::Egocentric { k: 3, coarse: 3 };
+        let encoding = Encoding::Egocentric {
+            k: 3,
+            coarse: 3,
+            movers: false,
+        };
         assert_eq!(encoding.dim(9, 9), 3 * 9 + 12 + 18);
         let mut out = vec![0.0; encoding.dim(9, 9)];
         encoding.encode(&env, &mut out);
@@ -934,5 +1069,65 @@ mod tests {
         encoding.encode(&corner, &mut out);
         assert_eq!(out[39], 1.0, "lower-left block off the grid");
         assert_eq!(out[39 + 4], 0.0, "centre block inside the grid and free");
+    }
+
+    #[test]
+    fn moving_into_a_movers_cell_ends_the_episode_with_the_blocked_reward() {
+        let task = pacing_field();
+        let mut env = GridEnv::for_task(&task, RewardPreset::Paper)
+            .with_task_movers(&task, MoverDraw::Fixed(1));
+        assert_eq!(env.mover_cells(), &[Cell::new(6, 1)]);
+        for _ in 0..5 {
+            let s = env.step(Action::Right);
+            assert_eq!(s.event, MoveEvent::Fresh);
+        }
+        let s = env.step(Action::Right);
+        assert_eq!(
+            (s.event, s.reward, s.terminated, s.obs),
+            (MoveEvent::MoverHit, -0.75, true, Cell::new(5, 1)),
+            "met on the way: the agent stays where it was"
+        );
+        // Without the movers the same move is a fresh cell.
+        let mut still = GridEnv::for_task(&task, RewardPreset::Paper);
+        for _ in 0..5 {
+            still.step(Action::Right);
+        }
+        assert_eq!(still.step(Action::Right).event, MoveEvent::Fresh);
+    }
+
+    #[test]
+    fn the_mover_layers_show_the_movers_around_the_agent() {
+        let task = pacing_field();
+        let mut env = GridEnv::for_task(&task, RewardPreset::Shortest)
+            .with_task_movers(&task, MoverDraw::Fixed(1));
+        let encoding = Encoding::Egocentric {
+            k: 5,
+            coarse: 0,
+            movers: true,
+        };
+        assert_eq!(encoding.dim(12, 3), 5 * 25 + 12);
+        let mut out = vec![0.0; encoding.dim(12, 3)];
+        encoding.encode(&env, &mut out);
+        let layers = 3 * 25 + 12;
+        assert!(
+            out[layers..].iter().all(|v| *v == 0.0),
+            "mover 6 cells away"
+        );
+        for _ in 0..4 {
+            env.step(Action::Right);
+        }
+        encoding.encode(&env, &mut out);
+        // Agent (4, 1), mover (6, 1): row +0, col +2 in the patch; now and a move ago.
+        let i = 2 * 5 + 4;
+        assert_eq!(out[layers + i], 1.0);
+        assert_eq!(out[layers + 25 + i], 1.0);
+        assert_eq!(out[layers..].iter().filter(|v| **v > 0.0).count(), 2);
+        // Without the layers the input does not change with the movers.
+        let plain = Encoding::Egocentric {
+            k: 5,
+            coarse: 0,
+            movers: false,
+        };
+        assert_eq!(plain.dim(12, 3), 3 * 25 + 12);
     }
 }

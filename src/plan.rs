@@ -107,6 +107,7 @@ impl Repair for PolicyRepair<'_> {
             start: from,
             goal,
             shortest,
+            movers_of: None,
         };
         let path = self.policy.greedy_on(&task);
         path.reached_goal

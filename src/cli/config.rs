@@ -36,12 +36,12 @@ impl LearnerArgs {
     }
 
     fn config_from(&self, base: LearnerConfig) -> Result<LearnerConfig> {
-        let value = with_overrides(
-            serde_json::to_value(base)?,
-            &self.overrides,
-            "--set",
-            "hyperparameter",
-        )?;
+        let mut settings = serde_json::to_value(&base)?;
+        // Written only when on (so reports without movers keep their keys), settable always.
+        if let Some(object) = settings.as_object_mut() {
+            object.insert("grid_movers".into(), base.grid_movers.into());
+        }
+        let value = with_overrides(settings, &self.overrides, "--set", "hyperparameter")?;
         let mut config: LearnerConfig =
             serde_json::from_value(value).map_err(|e| anyhow!("--set: invalid value: {e}"))?;
         if let Some(episodes) = self.episodes {

@@ -2,6 +2,7 @@
 //! them, run A*) and passed down to the environment, the learner, the planners and the reports.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use super::{Cell, OccupancyGrid, shortest_path};
 use crate::error::{WorldError, WorldProblem};
@@ -19,6 +20,9 @@ pub struct Task {
     pub goal: Cell,
     /// An A* shortest cell path from `start` to `goal`, both included.
     pub shortest: Vec<Cell>,
+    /// The world, when it has movers: what a grid environment with movers steps them from
+    /// ([`super::GridMovers`]). The grid and A* above stay the static ones.
+    pub movers_of: Option<Arc<World>>,
 }
 
 impl Task {
@@ -33,8 +37,9 @@ impl Task {
     /// assert_eq!(task.shortest.last(), Some(&task.goal));
     /// ```
     pub fn new(world: &World) -> Result<Task, WorldProblem> {
-        let task = Task::on_grid(OccupancyGrid::from_world(world), world.start, world.goal)?;
+        let mut task = Task::on_grid(OccupancyGrid::from_world(world), world.start, world.goal)?;
         world.check_rover_start()?;
+        task.movers_of = (!world.movers.is_empty()).then(|| Arc::new(world.clone()));
         Ok(task)
     }
 
@@ -84,6 +89,7 @@ impl Task {
             start: start_cell,
             goal: goal_cell,
             shortest,
+            movers_of: None,
         })
     }
 

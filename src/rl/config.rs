@@ -137,6 +137,12 @@ pub struct LearnerConfig {
     pub exploration_fraction: f32,
     /// Episodes between greedy evaluation rollouts (0: none during training).
     pub eval_every: usize,
+    /// Train (and judge the greedy path) with the world's movers on the grid
+    /// (docs/dynamic-worlds.md, "Movers on the grid"): every move steps them, meeting one
+    /// ends the episode with the blocked reward. Default off: the static grid, as the paper.
+    /// No effect in a world without movers.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub grid_movers: bool,
 }
 
 impl Default for LearnerConfig {
@@ -175,6 +181,7 @@ impl Default for LearnerConfig {
             epsilon_end: 0.05,
             exploration_fraction: 0.3,
             eval_every: 25,
+            grid_movers: false,
         }
     }
 }
@@ -200,7 +207,11 @@ impl LearnerConfig {
     /// (docs/generalisation.md).
     pub fn for_world_set(&self) -> LearnerConfig {
         LearnerConfig {
-            encoding: Encoding::Egocentric { k: 9, coarse: 0 },
+            encoding: Encoding::Egocentric {
+                k: 9,
+                coarse: 0,
+                movers: false,
+            },
             hidden: vec![64, 64],
             episodes: 20_000,
             stop_when_stable: 0,

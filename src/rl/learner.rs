@@ -20,7 +20,7 @@ use super::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
 use super::policy::{Policy, argmax, greedy_action};
 use super::replay::{Batch, Replay, ReplayStore, TransitionIn};
 use super::sum_tree::SumTree;
-use crate::env::{Action, GridEnv, RewardPreset};
+use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 
 /// One training episode as recorded in `episodes.csv`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -205,7 +205,7 @@ impl Learner {
         let eval_every = self.config.eval_every;
         let mut records = Vec::with_capacity(episodes);
         let mut stopped_early = false;
-        let mut eval_env = env.clone();
+        let mut eval_env = env.for_evaluation();
         let mut settled_after = None;
         // Greedy evaluations in a row that reached the goal with the same number of moves.
         let (mut stable_evals, mut last_length) = (0, 0);
@@ -327,7 +327,7 @@ impl Learner {
             }
             std::mem::swap(&mut self.current, &mut self.next);
             if step.terminated || step.truncated {
-                break step.terminated;
+                break step.event == MoveEvent::Goal;
             }
             if self
                 .stop

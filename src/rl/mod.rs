@@ -1,7 +1,8 @@
 //! The deep-RL planners: one learner with composable parts (target rule, replay, n-step,
 //! loss, action mask), the eight presets over it, the Q-network, the replay memories,
-//! convergence metrics, whole training runs (on one world or a set of them), Q-maps and saved
-//! policies.
+//! convergence metrics, whole training runs (on one world or a set of them), Q-maps, saved
+//! policies, and planners judged among a world's movers on the grid.
+pub use among_movers::{MoverRun, astar_among_movers, policy_among_movers, summarise};
 pub use config::{
     ActionMask, ConfigError, LIMITS, LearnerConfig, Limits, LossKind, ReplayKind, TargetRule,
 };
@@ -15,6 +16,7 @@ pub use world_set::{
     SUCCESS_FACTOR, SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set,
 };
 
+mod among_movers;
 mod config;
 mod frozen;
 mod learner;

@@ -9,9 +9,9 @@ use safetensors::tensor::{Dtype, SafeTensors};
 
 use super::config::{ActionMask, LearnerConfig};
 use super::net::{Activations, Mlp, SparseBatch};
-use crate::env::{Action, GridEnv};
+use crate::env::{Action, GridEnv, MoveEvent};
 use crate::error::PolicyError;
-use crate::grid::{Cell, Task};
+use crate::grid::{Cell, MoverDraw, Task};
 
 const META_CONFIG: &str = "rover_sim.config";
 /// The largest policy file read (the default 900-128-4 network takes about 470 kB).
@@ -97,6 +97,12 @@ impl Policy {
     /// The greedy rollout from the environment's current situation (its agent, visited
     /// cells and last moves kept), at most `limit` steps: the cells from the agent's on.
     pub fn greedy_from_here(&self, env: &mut GridEnv, limit: usize) -> Vec<Cell> {
+        self.greedy_walk(env, limit).0
+    }
+
+    /// [`Policy::greedy_from_here`], with the event of the last move (`None`: no move).
+    pub fn greedy_walk(&self, env: &mut GridEnv, limit: usize) -> (Vec<Cell>, Option<MoveEvent>) {
+        let mut last = None;
         let mut path = vec![env.agent()];
         let dim = self
             .config
@@ -113,6 +119,7 @@ impl Policy {
                 !tabu || !env.leads_to_visited(a)
             });
             let step = env.step(action);
+            last = Some(step.event);
             if step.obs != *path.last().unwrap_or(&step.obs) {
                 path.push(step.obs);
             }
@@ -120,7 +127,7 @@ impl Policy {
                 break;
             }
         }
-        path
+        (path, last)
     }
 
     /// Refuses a task on a grid of another size than the policy was trained on.
@@ -139,6 +146,15 @@ impl Policy {
     /// The greedy rollout on `task` from its start, judged against the task's A* optimum.
     pub fn greedy_on(&self, task: &Task) -> GreedyPath {
         let mut env = GridEnv::for_task(task, self.config.reward);
+        GreedyPath::judged(task, self.greedy_path(&mut env))
+    }
+
+    /// The greedy rollout on `task` among its world's movers as the drive seeded `seed` moves
+    /// them (the static [`Policy::greedy_on`] when the world has none): a rollout that meets
+    /// a mover ends there, short of the goal.
+    pub fn greedy_among_movers(&self, task: &Task, seed: u64) -> GreedyPath {
+        let mut env = GridEnv::for_task(task, self.config.reward)
+            .with_task_movers(task, MoverDraw::Fixed(seed));
         GreedyPath::judged(task, self.greedy_path(&mut env))
     }
 

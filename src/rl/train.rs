@@ -11,7 +11,7 @@ use super::{
     reward_convergence, step_convergence,
 };
 use crate::env::GridEnv;
-use crate::grid::Task;
+use crate::grid::{MoverDraw, Task};
 
 /// The convergence figures of a run's episodes (docs/metrics.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -45,7 +45,8 @@ pub struct Trained {
     pub outcome: TrainOutcome,
     /// Convergence over the episodes.
     pub convergence: Convergence,
-    /// The trained policy's greedy path on the task.
+    /// The trained policy's greedy path on the task (among the movers of the run's seed when
+    /// it trained with them).
     pub greedy: GreedyPath,
     /// [`Task::digest`] of the task it trained on.
     pub task_digest: String,
@@ -78,11 +79,19 @@ pub fn train_until(
     observe: impl FnMut(&EpisodeRecord, &Learner) -> ControlFlow<()>,
 ) -> Trained {
     let mut env = GridEnv::for_task(task, config.reward).with_max_steps(config.max_episode_steps);
+    if config.grid_movers {
+        env = env.with_task_movers(task, MoverDraw::Training(seed));
+    }
     let learner = Learner::new(config.clone(), &env, seed).stop_on(stop);
     let outcome = learner.train(&mut env, observe);
+    let greedy = if config.grid_movers {
+        outcome.policy.greedy_among_movers(task, seed)
+    } else {
+        outcome.policy.greedy_on(task)
+    };
     Trained {
         convergence: Convergence::of(&outcome.episodes),
-        greedy: outcome.policy.greedy_on(task),
+        greedy,
         task_digest: task.digest(),
         outcome,
     }

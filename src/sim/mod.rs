@@ -11,7 +11,7 @@ pub use movers::{MoverMotion, MoverPose, SweepHit};
 pub use navigator::{
     AstarRepair, Guard, Navigator, NavigatorConfig, Perception, Repair, Replan, ReplanReason,
 };
-pub use physics::{ContactEvent, Physics, PhysicsConfig, arena_walls};
+pub use physics::{ContactEvent, MoverClock, Physics, PhysicsConfig, arena_walls};
 pub use rover::{DiffDrive, RoverState, WheelCommand};
 pub use waypoints::Waypoints;
 

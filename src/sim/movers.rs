@@ -40,7 +40,8 @@ pub struct MoverMotion {
 #[derive(Clone, Debug)]
 enum Kind {
     Patrol(PatrolPath),
-    Free(FreeRun),
+    /// Boxed: its random stream makes it several times a patrol's size.
+    Free(Box<FreeRun>),
 }
 
 /// A patrol path unrolled by arc length.
@@ -136,20 +137,20 @@ impl MoverMotion {
                 path.phase = rng.random_range(0.0..path.period());
                 Kind::Patrol(path)
             }
-            Behaviour::Bounce { velocity } => Kind::Free(FreeRun {
+            Behaviour::Bounce { velocity } => Kind::Free(Box::new(FreeRun {
                 position: start(mover),
                 velocity: Vector::new(velocity.0, velocity.1),
                 turn: None,
                 time: 0.0,
-            }),
+            })),
             Behaviour::Wander { speed, turn_every } => {
                 let heading = rng.random_range(0.0..std::f32::consts::TAU);
-                Kind::Free(FreeRun {
+                Kind::Free(Box::new(FreeRun {
                     position: start(mover),
                     velocity: Vector::new(heading.cos(), heading.sin()) * *speed,
                     turn: Some((*turn_every, *turn_every as f64, rng)),
                     time: 0.0,
-                })
+                }))
             }
         };
         MoverMotion { kind }

@@ -143,19 +143,7 @@ impl Physics {
         rapier.integration_parameters.dt = config.dt;
         rapier.integration_parameters.normalized_prediction_distance =
             config.contact_distance / rapier.integration_parameters.length_unit;
-        for (index, obstacle) in world.obstacles.iter().enumerate() {
-            let (pose, shape) = obstacle.shape();
-            rapier.colliders.insert(
-                ColliderBuilder::new(shape)
-                    .position(pose)
-                    .user_data(index as u128),
-            );
-        }
-        for (pose, shape) in arena_walls(world, config.wall_thickness) {
-            rapier
-                .colliders
-                .insert(ColliderBuilder::new(shape).position(pose).user_data(WALL));
-        }
+        insert_fixed(&mut rapier, world, config);
         let rover = DiffDrive::spawn(
             world,
             config.traction,
@@ -252,22 +240,9 @@ impl Physics {
         let world = &self.rapier;
         for mover in &mut self.movers {
             let shape = &mover.shape;
-            let sweep = |pose: MoverPose, motion: Vector| {
-                let at = Pose::new(Vector::new(pose.x, pose.y), pose.heading);
-                let options = ShapeCastOptions {
-                    max_time_of_impact: 1.0,
-                    target_distance: 0.0,
-                    stop_at_penetration: false,
-                    compute_impact_geometry_on_penetration: true,
-                };
-                world
-                    .cast_shape(&at, motion, &**shape, options, QueryFilter::only_fixed())
-                    .map(|(_, hit)| SweepHit {
-                        fraction: hit.time_of_impact,
-                        normal: hit.normal1,
-                    })
-            };
-            mover.pose = mover.motion.advance(t, dt, sweep);
+            mover.pose = mover.motion.advance(t, dt, |pose, motion| {
+                sweep_fixed(world, shape, pose, motion)
+            });
         }
         for mover in &self.movers {
             let p = mover.pose;
@@ -359,6 +334,108 @@ impl Physics {
             }
             None => fallback,
         }
+    }
+}
+
+/// Inserts the world's static obstacles (user data: their index) and the arena walls
+/// (`WALL`) as fixed colliders.
+fn insert_fixed(rapier: &mut PhysicsWorld, world: &World, config: &PhysicsConfig) {
+    for (index, obstacle) in world.obstacles.iter().enumerate() {
+        let (pose, shape) = obstacle.shape();
+        rapier.colliders.insert(
+            ColliderBuilder::new(shape)
+                .position(pose)
+                .user_data(index as u128),
+        );
+    }
+    for (pose, shape) in arena_walls(world, config.wall_thickness) {
+        rapier
+            .colliders
+            .insert(ColliderBuilder::new(shape).position(pose).user_data(WALL));
+    }
+}
+
+/// The first fixed collider that a mover's footprint at `pose`, swept by `motion`, meets.
+fn sweep_fixed(
+    world: &PhysicsWorld,
+    shape: &SharedShape,
+    pose: MoverPose,
+    motion: Vector,
+) -> Option<SweepHit> {
+    let at = Pose::new(Vector::new(pose.x, pose.y), pose.heading);
+    let options = ShapeCastOptions {
+        max_time_of_impact: 1.0,
+        target_distance: 0.0,
+        stop_at_penetration: false,
+        compute_impact_geometry_on_penetration: true,
+    };
+    world
+        .cast_shape(&at, motion, &**shape, options, QueryFilter::only_fixed())
+        .map(|(_, hit)| SweepHit {
+            fraction: hit.time_of_impact,
+            normal: hit.normal1,
+        })
+}
+
+/// A world's movers stepped on their own, without the rover: the same fixed step, the same
+/// sweeps against the same fixed colliders and the same seeded motion as in [`Physics`]
+/// (movers are kinematic, so the rover never changes where they go). This is what the grid
+/// task reads its movers' cells from.
+pub struct MoverClock {
+    fixed: PhysicsWorld,
+    movers: Vec<(SharedShape, MoverMotion, MoverPose)>,
+    steps: u64,
+    dt: f32,
+}
+
+impl MoverClock {
+    /// The movers of a validated `world` at time 0 of the drive seeded with `seed`.
+    pub fn new(world: &World, config: &PhysicsConfig, seed: u64) -> MoverClock {
+        let mut fixed = PhysicsWorld::new();
+        fixed.gravity = Vector::ZERO;
+        fixed.integration_parameters.dt = config.dt;
+        insert_fixed(&mut fixed, world, config);
+        // Builds the broad phase, so that the first sweeps see the colliders.
+        fixed.detect_collisions(&(), &());
+        let movers = world
+            .movers
+            .iter()
+            .enumerate()
+            .map(|(index, mover)| {
+                let motion = MoverMotion::new(mover, index, seed);
+                let pose = motion.pose();
+                (mover.shape.shape(), motion, pose)
+            })
+            .collect();
+        MoverClock {
+            fixed,
+            movers,
+            steps: 0,
+            dt: config.dt,
+        }
+    }
+
+    /// Simulated time, s (whole steps times dt, as [`Physics::time`]).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt as f64
+    }
+
+    /// Steps the movers to the whole step nearest `t` (never back).
+    pub fn run_until(&mut self, t: f64) {
+        let target = (t / self.dt as f64).round() as u64;
+        while self.steps < target {
+            let now = self.time();
+            let (dt, fixed) = (self.dt, &self.fixed);
+            for (shape, motion, pose) in &mut self.movers {
+                *pose = motion.advance(now, dt, |p, m| sweep_fixed(fixed, shape, p, m));
+            }
+            self.steps += 1;
+        }
+    }
+
+    /// Where every mover is now, in `World::movers` order.
+    pub fn poses(&self) -> impl Iterator<Item = MoverPose> + '_ {
+        self.movers.iter().map(|m| m.2)
     }
 }
 

@@ -107,3 +107,99 @@ fn the_same_seed_writes_the_same_files_byte_for_byte() {
         );
     }
 }
+
+#[test]
+fn trained_among_the_movers_a_policy_is_judged_against_blind_astar_on_the_same_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let trained = rover_sim(&[
+        "train",
+        "--world",
+        "crossing.ron",
+        "--seed",
+        "2",
+        "--episodes",
+        "100",
+        "--out",
+        out,
+        "--set",
+        "grid_movers=true",
+        "--json",
+    ]);
+    assert!(trained.status.success(), "{}", stderr(&trained));
+    assert!(
+        stdout(&trained).contains("\"grid_movers\":true"),
+        "the report says so"
+    );
+    let policy = dir.path().join("crossing__iddqn__2/policy.safetensors");
+    let policy = policy.to_str().unwrap();
+    let judge = |extra: &[&str]| {
+        let mut args = vec!["plan", "--world", "crossing.ron", "--policy", policy];
+        args.extend_from_slice(extra);
+        let out = rover_sim(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stdout(&out)
+    };
+    let text = judge(&["--among-movers", "6", "--json"]);
+    assert_eq!(
+        text,
+        judge(&["--among-movers", "6", "--json"]),
+        "deterministic"
+    );
+    let report: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(report["seeds"], 6);
+    assert_eq!(report["grid_movers_in_training"], true);
+    let planners = report["planners"].as_array().unwrap();
+    assert_eq!(planners[1]["planner"], "astar-blind");
+    for planner in planners {
+        let runs = planner["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 6);
+        let seeds: Vec<u64> = runs.iter().map(|r| r["seed"].as_u64().unwrap()).collect();
+        assert_eq!(seeds, [1, 2, 3, 4, 5, 6]);
+        for run in runs {
+            // Reaching the goal and meeting a mover exclude each other.
+            assert!(
+                !(run["reached"] == true && run["mover_hit"] == true),
+                "{run}"
+            );
+        }
+        let reached = runs.iter().filter(|r| r["reached"] == true).count();
+        assert_eq!(planner["reached"], reached);
+    }
+    // Blind A* walks the same 54 moves whenever it reaches the goal.
+    for run in planners[1]["runs"].as_array().unwrap() {
+        if run["reached"] == true {
+            assert_eq!(run["moves"], 54);
+        }
+    }
+    assert!(judge(&["--among-movers", "3"]).contains("astar-blind  reached"));
+}
+
+#[test]
+fn among_movers_needs_a_world_with_movers_and_a_seed() {
+    let policy = "assets/policies/complex.safetensors";
+    super::assert_refused(
+        &[
+            "plan",
+            "--world",
+            "complex.ron",
+            "--policy",
+            policy,
+            "--among-movers",
+            "5",
+        ],
+        "has no movers",
+    );
+    super::assert_refused(
+        &[
+            "plan",
+            "--world",
+            "complex-dynamic.ron",
+            "--policy",
+            "assets/policies/complex-dynamic.safetensors",
+            "--among-movers",
+            "0",
+        ],
+        "at least 1",
+    );
+}

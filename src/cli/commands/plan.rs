@@ -2,18 +2,23 @@
 
 use std::io::Write;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
+use serde_json::json;
 
 use crate::cli::PlanArgs;
 use crate::cli::config::load_policy;
 use crate::grid::Task;
 use crate::plan::plan_path;
 use crate::report::{PlannerReport, Report};
+use crate::rl::{MoverRun, Policy, astar_among_movers, policy_among_movers, summarise};
 
 /// Prints the greedy path of `--policy` on `--world`.
 pub fn plan(args: &PlanArgs) -> Result<()> {
     let (world, task) = Task::resolve(&args.world)?;
     let policy = load_policy(&args.policy, &task)?;
+    if let Some(seeds) = args.among_movers {
+        return among_movers(args, &world.name, &task, &policy, seeds);
+    }
     let (path, _) = plan_path(&task, Some(&policy));
     let mut report = Report::new(&world.name, &task);
     if args.json {
@@ -39,5 +44,54 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         report.shortest_path,
         cells.join(" ")
     )?;
+    Ok(())
+}
+
+/// `--among-movers N`: the policy and A* walked among the movers of seeds 1..=N.
+fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u64) -> Result<()> {
+    if task.movers_of.is_none() {
+        bail!("--among-movers: {} has no movers", args.world);
+    }
+    if n == 0 {
+        bail!("--among-movers: N must be at least 1");
+    }
+    let policy_runs: Vec<MoverRun> = (1..=n)
+        .map(|seed| policy_among_movers(policy, task, seed))
+        .collect();
+    let astar_runs: Vec<MoverRun> = (1..=n).map(|seed| astar_among_movers(task, seed)).collect();
+    let planner = policy.config().algo.clone();
+    let mut out = std::io::stdout();
+    if args.json {
+        let entry = |name: &str, runs: &[MoverRun]| {
+            let (reached, hits, mean) = summarise(runs);
+            json!({"planner": name, "reached": reached, "mover_hits": hits,
+                   "mean_moves_reached": mean, "runs": runs})
+        };
+        let value = json!({
+            "world": world,
+            "shortest_path": task.shortest_moves(),
+            "seeds": n,
+            "grid_movers_in_training": policy.config().grid_movers,
+            "planners": [entry(&planner, &policy_runs), entry("astar-blind", &astar_runs)],
+        });
+        writeln!(out, "{value}")?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{world}: seeds 1..={n} on the grid among the movers (A* {} moves)",
+        task.shortest_moves()
+    )?;
+    for (name, runs) in [
+        (planner.as_str(), &policy_runs),
+        ("astar-blind", &astar_runs),
+    ] {
+        let (reached, hits, mean) = summarise(runs);
+        let mean = mean.map_or("-".to_string(), |m| format!("{m:.1}"));
+        writeln!(
+            out,
+            "  {name:<12} reached {reached}/{n}, met a mover {hits}/{n}, mean moves when reached {mean}"
+        )?;
+    }
     Ok(())
 }

@@ -1,0 +1,116 @@
+//! Planners judged on the grid among a world's movers: for each drive seed, the movers move
+//! as that drive moves them ([`crate::grid::GridMovers`]) and the planner's path is walked
+//! move by move; a path that meets a mover fails there. The learned policy decides each move
+//! from its input (which shows the movers only with the egocentric `movers` layers); the A*
+//! path of the static grid is walked blind, as the baseline on the same movers.
+
+use serde::Serialize;
+
+use super::Policy;
+use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
+use crate::grid::{MoverDraw, Task};
+
+/// One planner on one seed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MoverRun {
+    /// The drive seed of the movers.
+    pub seed: u64,
+    /// Reached the goal without meeting a mover.
+    pub reached: bool,
+    /// Met a mover (the walk ended there).
+    pub mover_hit: bool,
+    /// Moves taken.
+    pub moves: u32,
+}
+
+/// Walks the A* path of `task` blind among the movers of `seed`.
+pub fn astar_among_movers(task: &Task, seed: u64) -> MoverRun {
+    let mut env = GridEnv::for_task(task, RewardPreset::Shortest)
+        .with_task_movers(task, MoverDraw::Fixed(seed));
+    let mut run = MoverRun {
+        seed,
+        reached: false,
+        mover_hit: false,
+        moves: 0,
+    };
+    for pair in task.shortest.windows(2) {
+        let Some(action) = Action::between(pair[0], pair[1]) else {
+            break;
+        };
+        let step = env.step(action);
+        run.moves += 1;
+        match step.event {
+            MoveEvent::MoverHit => {
+                run.mover_hit = true;
+                break;
+            }
+            MoveEvent::Goal => run.reached = true,
+            _ => {}
+        }
+    }
+    run
+}
+
+/// The greedy rollout of `policy` among the movers of `seed` (at most 2 x cells moves, as
+/// every greedy path).
+pub fn policy_among_movers(policy: &Policy, task: &Task, seed: u64) -> MoverRun {
+    let mut env = GridEnv::for_task(task, policy.config().reward)
+        .with_task_movers(task, MoverDraw::Fixed(seed));
+    let limit = 2 * task.grid.cols() * task.grid.rows();
+    let (cells, last) = policy.greedy_walk(&mut env, limit);
+    MoverRun {
+        seed,
+        reached: task.reaches_goal(&cells),
+        mover_hit: last == Some(MoveEvent::MoverHit),
+        moves: env.steps(),
+    }
+}
+
+/// Reached counts and hits over runs: (reached, mover hits, mean moves of the reached).
+pub fn summarise(runs: &[MoverRun]) -> (usize, usize, Option<f64>) {
+    let reached: Vec<&MoverRun> = runs.iter().filter(|r| r.reached).collect();
+    let hits = runs.iter().filter(|r| r.mover_hit).count();
+    let mean = (!reached.is_empty())
+        .then(|| reached.iter().map(|r| r.moves as f64).sum::<f64>() / reached.len() as f64);
+    (reached.len(), hits, mean)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::pacing_field;
+    use crate::rl::{Algo, train};
+
+    #[test]
+    fn trained_with_the_movers_the_policy_goes_round_the_one_that_blind_astar_meets() {
+        let task = pacing_field();
+        let blind = astar_among_movers(&task, 1);
+        assert!(blind.mover_hit && !blind.reached, "{blind:?}");
+        let config = crate::rl::LearnerConfig {
+            grid_movers: true,
+            episodes: 300,
+            ..Algo::Ddqn.config()
+        };
+        let trained = train(
+            &task,
+            &config,
+            1,
+            |_, _| std::ops::ControlFlow::Continue(()),
+        );
+        assert!(trained.greedy.reached_goal, "{:?}", trained.greedy.cells);
+        assert!(!trained.greedy.cells.contains(&crate::grid::Cell::new(6, 1)));
+        assert_eq!(trained.greedy.moves(), 13, "the shortest way round: 11 + 2");
+        let run = policy_among_movers(&trained.outcome.policy, &task, 5);
+        assert!(run.reached && !run.mover_hit && run.moves == 13, "{run:?}");
+        // Trained on the static grid, the same learner walks into it.
+        let static_config = crate::rl::LearnerConfig {
+            grid_movers: false,
+            ..config
+        };
+        let trained = train(&task, &static_config, 1, |_, _| {
+            std::ops::ControlFlow::Continue(())
+        });
+        let run = policy_among_movers(&trained.outcome.policy, &task, 5);
+        assert!(run.mover_hit, "{run:?}");
+    }
+}
