@@ -3,7 +3,8 @@
 # world and each training variant (the static grid as today; the grid with its movers and the
 # one-hot input; the grid with its movers and the egocentric input with mover layers), IDDQN
 # over SEEDS training seeds, each policy judged on drive seeds 1..=JUDGE (`plan
-# --among-movers`), beside the static A* path walked blind among the same movers.
+# --among-movers`), beside two A* baselines on the same movers (the static path walked blind;
+# A* replanned at every move around the movers' cells).
 # Writes OUT/runs.jsonl (one line per policy) and OUT/table.md, and prints the table.
 #
 #   scripts/grid-movers.sh [OUT]
@@ -51,12 +52,14 @@ variants = list(dict.fromkeys(r["variant"] for r in runs))
 judge = runs[0]["seeds"]
 print(f"Reached the goal without meeting a mover, on the grid, over drive seeds 1..={judge} per policy "
       f"(summed over training seeds; in brackets: runs that met a mover).\n")
-print("| world | A* moves | A* blind | " + " | ".join(variants) + " |")
-print("|---|---|---|" + "---|" * len(variants))
+print("| world | A* moves | A* blind | A* replanning | " + " | ".join(variants) + " |")
+print("|---|---|---|---|" + "---|" * len(variants))
 for w in worlds:
     rw = [r for r in runs if r["world"] == w]
-    astar = next(p for p in rw[0]["planners"] if p["planner"] == "astar-blind")
-    line = f"| {w} | {rw[0]['shortest_path']} | {astar['reached']}/{judge} ({astar['mover_hits']}) |"
+    base = {p["planner"]: p for p in rw[0]["planners"][1:]}
+    line = f"| {w} | {rw[0]['shortest_path']} |"
+    for name in ["astar-blind", "astar-replanning"]:
+        line += f" {base[name]['reached']}/{judge} ({base[name]['mover_hits']}) |"
     for v in variants:
         rv = [r for r in rw if r["variant"] == v]
         pol = [r["planners"][0] for r in rv]

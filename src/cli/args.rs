@@ -300,10 +300,12 @@ pub struct PlanArgs {
     /// Print the report with the planner part as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// In a world with movers: walk the policy's greedy path and the A* path among the movers
-    /// of drive seeds 1..=N on the grid (a mover's cell after k moves is where the drive of
-    /// that seed has it at k x cell size / the rover's top speed) and print, per planner, how
-    /// many reached the goal and how many met a mover (with --json: every seed's run).
+    /// In a world with movers: walk the policy's greedy path among the movers of drive seeds
+    /// 1..=N on the grid (a mover's cell after k moves is where the drive of that seed has it
+    /// at k x cell size / the rover's top speed), beside two baselines on the same movers (the
+    /// A* path walked blind; A* replanned at every move around the movers' cells), and print,
+    /// per planner, how many reached the goal and how many met a mover (with --json: every
+    /// seed's run).
     #[arg(long, value_name = "N")]
     pub among_movers: Option<u64>,
 }

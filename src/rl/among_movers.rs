@@ -1,14 +1,15 @@
 //! Planners judged on the grid among a world's movers: for each drive seed, the movers move
 //! as that drive moves them ([`crate::grid::GridMovers`]) and the planner's path is walked
 //! move by move; a path that meets a mover fails there. The learned policy decides each move
-//! from its input (which shows the movers only with the egocentric `movers` layers); the A*
-//! path of the static grid is walked blind, as the baseline on the same movers.
+//! from its input (which shows the movers only with the egocentric `movers` layers). Two A*
+//! baselines on the same movers: the static grid's path walked blind, and A* replanned at
+//! every move around the movers' current cells.
 
 use serde::Serialize;
 
 use super::Policy;
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
-use crate::grid::{MoverDraw, Task};
+use crate::grid::{MoverDraw, Task, shortest_path};
 
 /// One planner on one seed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -24,7 +25,7 @@ pub struct MoverRun {
 }
 
 /// Walks the A* path of `task` blind among the movers of `seed`.
-pub fn astar_among_movers(task: &Task, seed: u64) -> MoverRun {
+pub fn astar_blind_among_movers(task: &Task, seed: u64) -> MoverRun {
     let mut env = GridEnv::for_task(task, RewardPreset::Shortest)
         .with_task_movers(task, MoverDraw::Fixed(seed));
     let mut run = MoverRun {
@@ -45,6 +46,64 @@ pub fn astar_among_movers(task: &Task, seed: u64) -> MoverRun {
                 break;
             }
             MoveEvent::Goal => run.reached = true,
+            _ => {}
+        }
+    }
+    run
+}
+
+/// A* replanned at every move among the movers of `seed`: the static grid with every mover's
+/// current cell blocked (all of them, wherever they are: more than a policy's 9 x 9 view;
+/// no prediction of where they go), its first move taken; with no way round, a move into a
+/// wall or obstacle, the only way to wait with the paper's four moves (or, with none
+/// blocked around, the static A* move). At most 2 x cells moves, as a greedy rollout.
+pub fn astar_replanning_among_movers(task: &Task, seed: u64) -> MoverRun {
+    let mut env = GridEnv::for_task(task, RewardPreset::Shortest)
+        .with_task_movers(task, MoverDraw::Fixed(seed));
+    let mut run = MoverRun {
+        seed,
+        reached: false,
+        mover_hit: false,
+        moves: 0,
+    };
+    let mut grid = task.grid.clone();
+    for _ in 0..2 * task.grid.cols() * task.grid.rows() {
+        let here = env.agent();
+        let movers: Vec<_> = env
+            .mover_cells()
+            .iter()
+            .copied()
+            .filter(|c| !grid.is_blocked(*c) && *c != task.goal && *c != here)
+            .collect();
+        for &c in &movers {
+            grid.set_blocked(c, true);
+        }
+        let planned = shortest_path(&grid, here, task.goal);
+        for &c in &movers {
+            grid.set_blocked(c, false);
+        }
+        let action = match planned.as_deref() {
+            Some([_, next, ..]) => Action::between(here, *next),
+            _ => Action::ALL
+                .into_iter()
+                .find(|a| matches!(env.peek(*a).0, MoveEvent::Blocked | MoveEvent::OffGrid)),
+        }
+        .or_else(|| {
+            let static_path = shortest_path(&task.grid, here, task.goal)?;
+            Action::between(here, *static_path.get(1)?)
+        });
+        let Some(action) = action else { break };
+        let step = env.step(action);
+        run.moves += 1;
+        match step.event {
+            MoveEvent::MoverHit => {
+                run.mover_hit = true;
+                break;
+            }
+            MoveEvent::Goal => {
+                run.reached = true;
+                break;
+            }
             _ => {}
         }
     }
@@ -84,7 +143,9 @@ mod tests {
     #[test]
     fn trained_with_the_movers_the_policy_goes_round_the_one_that_blind_astar_meets() {
         let task = pacing_field();
-        let blind = astar_among_movers(&task, 1);
+        let blind = astar_blind_among_movers(&task, 1);
+        let replanned = astar_replanning_among_movers(&task, 1);
+        assert!(replanned.reached && replanned.moves == 13, "{replanned:?}");
         assert!(blind.mover_hit && !blind.reached, "{blind:?}");
         let config = crate::rl::LearnerConfig {
             grid_movers: true,

@@ -10,7 +10,10 @@ use crate::cli::config::load_policy;
 use crate::grid::Task;
 use crate::plan::plan_path;
 use crate::report::{PlannerReport, Report};
-use crate::rl::{MoverRun, Policy, astar_among_movers, policy_among_movers, summarise};
+use crate::rl::{
+    MoverRun, Policy, astar_blind_among_movers, astar_replanning_among_movers, policy_among_movers,
+    summarise,
+};
 
 /// Prints the greedy path of `--policy` on `--world`.
 pub fn plan(args: &PlanArgs) -> Result<()> {
@@ -58,7 +61,12 @@ fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u
     let policy_runs: Vec<MoverRun> = (1..=n)
         .map(|seed| policy_among_movers(policy, task, seed))
         .collect();
-    let astar_runs: Vec<MoverRun> = (1..=n).map(|seed| astar_among_movers(task, seed)).collect();
+    let astar_runs: Vec<MoverRun> = (1..=n)
+        .map(|seed| astar_blind_among_movers(task, seed))
+        .collect();
+    let replanning_runs: Vec<MoverRun> = (1..=n)
+        .map(|seed| astar_replanning_among_movers(task, seed))
+        .collect();
     let planner = policy.config().algo.clone();
     let mut out = std::io::stdout();
     if args.json {
@@ -72,7 +80,11 @@ fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u
             "shortest_path": task.shortest_moves(),
             "seeds": n,
             "grid_movers_in_training": policy.config().grid_movers,
-            "planners": [entry(&planner, &policy_runs), entry("astar-blind", &astar_runs)],
+            "planners": [
+                entry(&planner, &policy_runs),
+                entry("astar-blind", &astar_runs),
+                entry("astar-replanning", &replanning_runs),
+            ],
         });
         writeln!(out, "{value}")?;
         return Ok(());
@@ -85,12 +97,13 @@ fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u
     for (name, runs) in [
         (planner.as_str(), &policy_runs),
         ("astar-blind", &astar_runs),
+        ("astar-replanning", &replanning_runs),
     ] {
         let (reached, hits, mean) = summarise(runs);
         let mean = mean.map_or("-".to_string(), |m| format!("{m:.1}"));
         writeln!(
             out,
-            "  {name:<12} reached {reached}/{n}, met a mover {hits}/{n}, mean moves when reached {mean}"
+            "  {name:<16} reached {reached}/{n}, met a mover {hits}/{n}, mean moves when reached {mean}"
         )?;
     }
     Ok(())
