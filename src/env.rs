@@ -66,7 +66,7 @@ pub enum MoveEvent {
     /// Entered the goal cell; the episode ends.
     Goal,
     /// Moved into a mover's cell, was moved into by a mover, or swapped cells with one: the
-    /// blocked reward, and the episode ends without reaching the goal.
+    /// blocked reward, and the episode ends without reaching the goal (cut off).
     MoverHit,
 }
 
@@ -152,9 +152,9 @@ pub struct Step {
     pub reward: f32,
     /// What the move did (to score it under another preset, e.g. `paper` for the tables).
     pub event: MoveEvent,
-    /// The episode ended (the goal, or a mover hit): no bootstrap past this step.
+    /// The goal was reached: no bootstrap past this step.
     pub terminated: bool,
-    /// Cut off (total reward below the floor, or the step limit): not terminal.
+    /// Cut off (total reward below the floor, the step limit, or a mover hit): not terminal.
     pub truncated: bool,
 }
 
@@ -402,9 +402,13 @@ impl GridEnv {
         self.total_reward += reward;
         self.steps += 1;
         self.last_moves = [action as u8, self.last_moves[0]];
-        let terminated = matches!(event, MoveEvent::Goal | MoveEvent::MoverHit);
+        let terminated = event == MoveEvent::Goal;
+        // A mover hit ends the episode as a cut-off, not as a terminal state: the learner
+        // bootstraps past it, so under step costs meeting a mover never looks cheaper than
+        // the way still to go (docs/dynamic-worlds.md).
         let truncated = !terminated
-            && (self.total_reward < self.reward_floor
+            && (event == MoveEvent::MoverHit
+                || self.total_reward < self.reward_floor
                 || (self.max_steps > 0 && self.steps >= self.max_steps));
         Step {
             obs: next,
@@ -1083,8 +1087,8 @@ mod tests {
         }
         let s = env.step(Action::Right);
         assert_eq!(
-            (s.event, s.reward, s.terminated, s.obs),
-            (MoveEvent::MoverHit, -0.75, true, Cell::new(5, 1)),
+            (s.event, s.reward, s.terminated, s.truncated, s.obs),
+            (MoveEvent::MoverHit, -0.75, false, true, Cell::new(5, 1)),
             "met on the way: the agent stays where it was"
         );
         // Without the movers the same move is a fresh cell.
