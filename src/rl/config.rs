@@ -98,9 +98,10 @@ pub struct LearnerConfig {
     pub episodes: usize,
     /// Stop right after a greedy evaluation once exploration has ended (epsilon at its end
     /// value) and this many evaluations in a row reached the goal with the same number of
-    /// moves (0: run every episode of the budget). Default 4 (100 episodes at `eval_every` 25): on the tuning
-    /// worlds all 96 runs planned the same path with it as without, and the sweep took 3 min
-    /// 13 s instead of 3 min 42 s.
+    /// moves (0: run every episode of the budget). Default 8 (200 episodes at `eval_every`
+    /// 25): with `keep_best`, on the tuning worlds (docs/tuning.md) all 96 runs planned the
+    /// same path with it as without it, in 29% fewer episodes; 4 stopped 4 runs before they
+    /// found a shorter path.
     pub stop_when_stable: usize,
     /// Extra truncation after this many steps per episode (0: only the paper's reward floor).
     pub max_episode_steps: u32,
@@ -137,6 +138,13 @@ pub struct LearnerConfig {
     pub exploration_fraction: f32,
     /// Episodes between greedy evaluation rollouts (0: none during training).
     pub eval_every: usize,
+    /// Keep the network of the greedy evaluation whose path reached the goal in the fewest
+    /// moves (the latest of equals) instead of the network at the end of the run; the end's
+    /// when no evaluation reached the goal. It picks by path length alone, never by the A*
+    /// optimum. Default on: on the tuning worlds (docs/tuning.md) IDDQN and DDQN planned the
+    /// optimum in 75 of 96 runs with it against 69 without (the same training, stopped by
+    /// the same rule), and 79 of 96 with it and the stop rule at 8 evaluations.
+    pub keep_best: bool,
     /// Train (and judge the greedy path) with the world's movers on the grid
     /// (docs/dynamic-worlds.md, "Movers on the grid"): every move steps them, meeting one
     /// ends the episode with the blocked reward. Default off: the static grid, as the paper.
@@ -166,7 +174,7 @@ impl Default for LearnerConfig {
             output_init_scale: 0.1,
             reward: RewardPreset::Shortest,
             episodes: 0,
-            stop_when_stable: 4,
+            stop_when_stable: 8,
             max_episode_steps: 0,
             gamma: 0.95,
             learning_rate: 3e-3,
@@ -181,6 +189,7 @@ impl Default for LearnerConfig {
             epsilon_end: 0.05,
             exploration_fraction: 0.3,
             eval_every: 25,
+            keep_best: true,
             grid_movers: false,
         }
     }

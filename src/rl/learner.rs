@@ -48,7 +48,8 @@ pub struct EpisodeRecord {
 pub struct TrainOutcome {
     /// One record per episode run.
     pub episodes: Vec<EpisodeRecord>,
-    /// The trained policy (online network).
+    /// The trained policy: the online network at the end, or with `keep_best` the one of the
+    /// evaluation whose greedy path reached the goal in the fewest moves.
     pub policy: Policy,
     /// Wall time in seconds.
     pub train_seconds: f64,
@@ -61,6 +62,9 @@ pub struct TrainOutcome {
     /// The episode after which the run stopped because its greedy path had settled
     /// (`stop_when_stable`); `None` if it ran its whole budget or was stopped.
     pub settled_after: Option<usize>,
+    /// The episode whose evaluation gave the kept policy (`keep_best`); `None`: the online
+    /// network at the end.
+    pub kept_from: Option<usize>,
 }
 
 /// Pending steps of the current episode not yet folded into an n-step transition.
@@ -209,6 +213,9 @@ impl Learner {
         let mut settled_after = None;
         // Greedy evaluations in a row that reached the goal with the same number of moves.
         let (mut stable_evals, mut last_length) = (0, 0);
+        // The network of the evaluation with the shortest greedy path to the goal so far (the
+        // latest of equals), and its episode.
+        let mut best: Option<(usize, Mlp, usize)> = None;
         for episode in 0..episodes {
             let mut record = self.run_episode(env, episode);
             if self.stopped {
@@ -231,6 +238,19 @@ impl Learner {
                     _ => 1,
                 };
                 last_length = length;
+                if self.config.keep_best
+                    && length > 0
+                    && best.as_ref().is_none_or(|(shortest, _, _)| length <= *shortest)
+                {
+                    match &mut best {
+                        Some((shortest, net, at)) => {
+                            *shortest = length;
+                            net.clone_from(&self.online);
+                            *at = episode + 1;
+                        }
+                        None => best = Some((length, self.online.clone(), episode + 1)),
+                    }
+                }
             }
             // Checked right after an evaluation, so that the policy kept is the one evaluated.
             let settled = evaluated
@@ -248,8 +268,15 @@ impl Learner {
                 break;
             }
         }
+        // An interrupted run keeps what it trained, as the online network.
+        let kept = best.filter(|_| !stopped_early);
+        let kept_from = kept.as_ref().map(|(_, _, at)| *at);
+        if let Some((_, net, _)) = kept {
+            self.online = net;
+        }
         let mut outcome = self.outcome(records, started.elapsed().as_secs_f64(), stopped_early);
         outcome.settled_after = settled_after;
+        outcome.kept_from = kept_from;
         outcome
     }
 
@@ -268,6 +295,7 @@ impl Learner {
             episodes: records,
             stopped_early,
             settled_after: None,
+            kept_from: None,
         }
     }
 
