@@ -240,7 +240,9 @@ impl Learner {
                 last_length = length;
                 if self.config.keep_best
                     && length > 0
-                    && best.as_ref().is_none_or(|(shortest, _, _)| length <= *shortest)
+                    && best
+                        .as_ref()
+                        .is_none_or(|(shortest, _, _)| length <= *shortest)
                 {
                     match &mut best {
                         Some((shortest, net, at)) => {
@@ -905,6 +907,73 @@ mod tests {
         assert_eq!(
             episode_bits(&settled.episodes),
             episode_bits(&full.episodes[..after])
+        );
+    }
+
+    #[test]
+    fn keep_best_returns_the_network_of_the_shortest_evaluated_path() {
+        // An open 9 x 9 field with a short budget: evaluations see paths of several lengths.
+        let grid = OccupancyGrid::from_blocked(9, 9, 1.0, vec![false; 81]);
+        let run = |keep_best, seed| {
+            let mut env = GridEnv::new(
+                grid.clone(),
+                Cell::new(0, 0),
+                Cell::new(8, 8),
+                RewardPreset::Shortest,
+            );
+            let cfg = LearnerConfig {
+                episodes: 40,
+                eval_every: 5,
+                stop_when_stable: 0,
+                learning_starts: 10,
+                keep_best,
+                ..Algo::Ddqn.config()
+            };
+            let outcome =
+                Learner::new(cfg, &env, seed).train(&mut env, |_, _| ControlFlow::Continue(()));
+            let path = outcome.policy.greedy_path(&mut env);
+            (outcome, path)
+        };
+        let mut differed = 0;
+        for seed in 1..=10 {
+            let (kept, path) = run(true, seed);
+            let (end, end_path) = run(false, seed);
+            assert_eq!(end.kept_from, None);
+            assert_eq!(
+                episode_bits(&kept.episodes),
+                episode_bits(&end.episodes),
+                "same training"
+            );
+            let lengths: Vec<(usize, usize)> = kept
+                .episodes
+                .iter()
+                .filter_map(|e| e.greedy_path_length.map(|l| (e.episode, l)))
+                .filter(|(_, l)| *l > 0)
+                .collect();
+            let Some(&(_, shortest)) = lengths.iter().min_by_key(|(_, l)| *l) else {
+                assert_eq!(kept.kept_from, None, "no evaluation reached the goal");
+                continue;
+            };
+            let from = kept.kept_from.expect("an evaluation reached the goal");
+            let latest = lengths
+                .iter()
+                .filter(|(_, l)| *l == shortest)
+                .last()
+                .unwrap()
+                .0;
+            assert_eq!(from, latest, "the latest of the shortest: {lengths:?}");
+            assert_eq!(
+                path.len() - 1,
+                shortest,
+                "seed {seed}: the kept network plans it again"
+            );
+            if end_path != path {
+                differed += 1;
+            }
+        }
+        assert!(
+            differed > 0,
+            "in some seed the network at the end plans another path"
         );
     }
 
