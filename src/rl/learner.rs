@@ -955,12 +955,7 @@ mod tests {
                 continue;
             };
             let from = kept.kept_from.expect("an evaluation reached the goal");
-            let latest = lengths
-                .iter()
-                .filter(|(_, l)| *l == shortest)
-                .last()
-                .unwrap()
-                .0;
+            let latest = lengths.iter().rfind(|(_, l)| *l == shortest).unwrap().0;
             assert_eq!(from, latest, "the latest of the shortest: {lengths:?}");
             assert_eq!(
                 path.len() - 1,
