@@ -26,30 +26,11 @@ pub struct MoverRun {
 
 /// Walks the A* path of `task` blind among the movers of `seed`.
 pub fn astar_blind_among_movers(task: &Task, seed: u64) -> MoverRun {
-    let mut env = GridEnv::for_task(task, RewardPreset::Shortest)
-        .with_task_movers(task, MoverDraw::Fixed(seed));
-    let mut run = MoverRun {
-        seed,
-        reached: false,
-        mover_hit: false,
-        moves: 0,
-    };
-    for pair in task.shortest.windows(2) {
-        let Some(action) = Action::between(pair[0], pair[1]) else {
-            break;
-        };
-        let step = env.step(action);
-        run.moves += 1;
-        match step.event {
-            MoveEvent::MoverHit => {
-                run.mover_hit = true;
-                break;
-            }
-            MoveEvent::Goal => run.reached = true,
-            _ => {}
-        }
-    }
-    run
+    let mut path = task.shortest.windows(2);
+    walk(task, seed, task.shortest_moves(), |_| {
+        let pair = path.next()?;
+        Action::between(pair[0], pair[1])
+    })
 }
 
 /// A* replanned at every move among the movers of `seed`: the static grid with every mover's
@@ -58,16 +39,8 @@ pub fn astar_blind_among_movers(task: &Task, seed: u64) -> MoverRun {
 /// wall or obstacle, the only way to wait with the paper's four moves (or, with none
 /// blocked around, the static A* move). At most 2 x cells moves, as a greedy rollout.
 pub fn astar_replanning_among_movers(task: &Task, seed: u64) -> MoverRun {
-    let mut env = GridEnv::for_task(task, RewardPreset::Shortest)
-        .with_task_movers(task, MoverDraw::Fixed(seed));
-    let mut run = MoverRun {
-        seed,
-        reached: false,
-        mover_hit: false,
-        moves: 0,
-    };
     let mut grid = task.grid.clone();
-    for _ in 0..2 * task.grid.cols() * task.grid.rows() {
+    walk(task, seed, 2 * task.grid.cols() * task.grid.rows(), |env| {
         let here = env.agent();
         let movers: Vec<_> = env
             .mover_cells()
@@ -82,7 +55,7 @@ pub fn astar_replanning_among_movers(task: &Task, seed: u64) -> MoverRun {
         for &c in &movers {
             grid.set_blocked(c, false);
         }
-        let action = match planned.as_deref() {
+        match planned.as_deref() {
             Some([_, next, ..]) => Action::between(here, *next),
             _ => Action::ALL
                 .into_iter()
@@ -91,8 +64,28 @@ pub fn astar_replanning_among_movers(task: &Task, seed: u64) -> MoverRun {
         .or_else(|| {
             let static_path = shortest_path(&task.grid, here, task.goal)?;
             Action::between(here, *static_path.get(1)?)
-        });
-        let Some(action) = action else { break };
+        })
+    })
+}
+
+/// Walks `task` among the movers of `seed`, taking the move `choose` gives (`None`: stop) for
+/// at most `limit` moves, until the goal or a mover.
+fn walk(
+    task: &Task,
+    seed: u64,
+    limit: usize,
+    mut choose: impl FnMut(&GridEnv) -> Option<Action>,
+) -> MoverRun {
+    let mut env = GridEnv::for_task(task, RewardPreset::Shortest)
+        .with_task_movers(task, MoverDraw::Fixed(seed));
+    let mut run = MoverRun {
+        seed,
+        reached: false,
+        mover_hit: false,
+        moves: 0,
+    };
+    for _ in 0..limit {
+        let Some(action) = choose(&env) else { break };
         let step = env.step(action);
         run.moves += 1;
         match step.event {

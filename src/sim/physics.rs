@@ -138,12 +138,9 @@ impl Physics {
     /// The physics world of a validated `World`, with the rover at rest at its start pose and
     /// the movers where `seed` puts them (`seed` sets every mover's random part).
     pub fn new(world: &World, config: &PhysicsConfig, seed: u64) -> Physics {
-        let mut rapier = PhysicsWorld::new();
-        rapier.gravity = Vector::ZERO;
-        rapier.integration_parameters.dt = config.dt;
+        let mut rapier = fixed_world(world, config);
         rapier.integration_parameters.normalized_prediction_distance =
             config.contact_distance / rapier.integration_parameters.length_unit;
-        insert_fixed(&mut rapier, world, config);
         let rover = DiffDrive::spawn(
             world,
             config.traction,
@@ -337,9 +334,12 @@ impl Physics {
     }
 }
 
-/// Inserts the world's static obstacles (user data: their index) and the arena walls
-/// (`WALL`) as fixed colliders.
-fn insert_fixed(rapier: &mut PhysicsWorld, world: &World, config: &PhysicsConfig) {
+/// A rapier world without gravity (seen from above) at the fixed step, holding the world's
+/// static obstacles (user data: their index) and the arena walls (`WALL`) as fixed colliders.
+fn fixed_world(world: &World, config: &PhysicsConfig) -> PhysicsWorld {
+    let mut rapier = PhysicsWorld::new();
+    rapier.gravity = Vector::ZERO;
+    rapier.integration_parameters.dt = config.dt;
     for (index, obstacle) in world.obstacles.iter().enumerate() {
         let (pose, shape) = obstacle.shape();
         rapier.colliders.insert(
@@ -353,6 +353,7 @@ fn insert_fixed(rapier: &mut PhysicsWorld, world: &World, config: &PhysicsConfig
             .colliders
             .insert(ColliderBuilder::new(shape).position(pose).user_data(WALL));
     }
+    rapier
 }
 
 /// The first fixed collider that a mover's footprint at `pose`, swept by `motion`, meets.
@@ -391,10 +392,7 @@ pub struct MoverClock {
 impl MoverClock {
     /// The movers of a validated `world` at time 0 of the drive seeded with `seed`.
     pub fn new(world: &World, config: &PhysicsConfig, seed: u64) -> MoverClock {
-        let mut fixed = PhysicsWorld::new();
-        fixed.gravity = Vector::ZERO;
-        fixed.integration_parameters.dt = config.dt;
-        insert_fixed(&mut fixed, world, config);
+        let mut fixed = fixed_world(world, config);
         // Builds the broad phase, so that the first sweeps see the colliders.
         fixed.detect_collisions(&(), &());
         let movers = world
