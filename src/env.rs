@@ -1100,6 +1100,46 @@ mod tests {
     }
 
     #[test]
+    fn a_mover_met_head_on_is_a_hit_even_when_the_two_swap_cells() {
+        // A mover pacing the middle row between columns 3 and 11 at one cell per move: an agent
+        // walking that row toward the goal must meet it, in the same cell or by swapping cells.
+        let text = r#"World(
+            name: "lane",
+            size: (12.0, 3.0),
+            grid: (cols: 12, rows: 3),
+            start: (0.5, 1.5),
+            goal: (11.5, 1.5),
+            obstacles: [],
+            movers: [Mover(
+                shape: Circle(radius: 0.3),
+                behaviour: Patrol(points: [(3.5, 1.5), (11.5, 1.5)], speed: 1.5, cycle: PingPong),
+            )],
+        )"#;
+        let world = crate::world::World::from_ron(text, std::path::Path::new("lane.ron")).unwrap();
+        let task = Task::new(&world).unwrap();
+        let mut swaps = 0;
+        for seed in 1..=40 {
+            let mut env = GridEnv::for_task(&task, RewardPreset::Shortest)
+                .with_task_movers(&task, MoverDraw::Fixed(seed));
+            let hit = loop {
+                let (here, ahead) = (env.agent(), Cell::new(env.agent().col + 1, 1));
+                let before = env.mover_cells()[0];
+                let step = env.step(Action::Right);
+                assert_ne!(step.event, MoveEvent::Goal, "seed {seed}: passed the mover");
+                if step.event == MoveEvent::MoverHit {
+                    break (here, ahead, before, env.mover_cells()[0]);
+                }
+            };
+            let (here, ahead, before, after) = hit;
+            assert!(after == ahead || after == here, "seed {seed}: {hit:?}");
+            if before == ahead && after == here {
+                swaps += 1;
+            }
+        }
+        assert!(swaps > 0, "some seeds meet the mover by swapping cells");
+    }
+
+    #[test]
     fn the_mover_layers_show_the_movers_around_the_agent() {
         let task = pacing_field();
         let mut env = GridEnv::for_task(&task, RewardPreset::Shortest)
