@@ -779,8 +779,16 @@ fn encode_egocentric(env: &GridEnv, k: usize, out: &mut [f32]) {
 /// A 12 x 3 field of 1 m cells, start (0, 1), goal (11, 1), and a mover pacing 0.2 m
 /// inside cell (6, 1): it never leaves that cell, so walking the middle row meets it.
 pub(crate) fn pacing_field() -> Task {
-    let text = r#"World(
-        name: "pacing",
+    field_with_patrol("[(6.4, 1.5), (6.6, 1.5)]", 0.05)
+}
+
+#[cfg(test)]
+/// The 12 x 3 field of [`pacing_field`] with one mover (a disc of 0.3 m) patrolling `points`
+/// back and forth at `speed`.
+fn field_with_patrol(points: &str, speed: f32) -> Task {
+    let text = format!(
+        r#"World(
+        name: "field",
         size: (12.0, 3.0),
         grid: (cols: 12, rows: 3),
         start: (0.5, 1.5),
@@ -788,10 +796,11 @@ pub(crate) fn pacing_field() -> Task {
         obstacles: [],
         movers: [Mover(
             shape: Circle(radius: 0.3),
-            behaviour: Patrol(points: [(6.4, 1.5), (6.6, 1.5)], speed: 0.05, cycle: PingPong),
+            behaviour: Patrol(points: {points}, speed: {speed}, cycle: PingPong),
         )],
-    )"#;
-    let world = crate::world::World::from_ron(text, std::path::Path::new("pacing.ron")).unwrap();
+    )"#
+    );
+    let world = crate::world::World::from_ron(&text, std::path::Path::new("field.ron")).unwrap();
     Task::new(&world).unwrap()
 }
 
@@ -1103,20 +1112,7 @@ mod tests {
     fn a_mover_met_head_on_is_a_hit_even_when_the_two_swap_cells() {
         // A mover pacing the middle row between columns 3 and 11 at one cell per move: an agent
         // walking that row toward the goal must meet it, in the same cell or by swapping cells.
-        let text = r#"World(
-            name: "lane",
-            size: (12.0, 3.0),
-            grid: (cols: 12, rows: 3),
-            start: (0.5, 1.5),
-            goal: (11.5, 1.5),
-            obstacles: [],
-            movers: [Mover(
-                shape: Circle(radius: 0.3),
-                behaviour: Patrol(points: [(3.5, 1.5), (11.5, 1.5)], speed: 1.5, cycle: PingPong),
-            )],
-        )"#;
-        let world = crate::world::World::from_ron(text, std::path::Path::new("lane.ron")).unwrap();
-        let task = Task::new(&world).unwrap();
+        let task = field_with_patrol("[(3.5, 1.5), (11.5, 1.5)]", 1.5);
         let mut swaps = 0;
         for seed in 1..=40 {
             let mut env = GridEnv::for_task(&task, RewardPreset::Shortest)
