@@ -585,14 +585,20 @@ mod tests {
     use crate::env::{Encoding, RewardPreset};
     use crate::grid::{Cell, OccupancyGrid};
 
-    fn corridor_env() -> GridEnv {
-        let grid = OccupancyGrid::from_blocked(6, 1, 1.0, vec![false; 6]);
+    /// An obstacle-free `cols` x `rows` grid from corner (0, 0) to the opposite corner.
+    fn open_env(cols: u16, rows: u16) -> GridEnv {
+        let (c, r) = (cols as usize, rows as usize);
+        let grid = OccupancyGrid::from_blocked(c, r, 1.0, vec![false; c * r]);
         GridEnv::new(
             grid,
             Cell::new(0, 0),
-            Cell::new(5, 0),
+            Cell::new(cols - 1, rows - 1),
             RewardPreset::Shortest,
         )
+    }
+
+    fn corridor_env() -> GridEnv {
+        open_env(6, 1)
     }
 
     fn config(n_step: usize) -> LearnerConfig {
@@ -701,13 +707,7 @@ mod tests {
 
     #[test]
     fn a_target_sync_moves_the_target_into_the_previous_target() {
-        let grid = OccupancyGrid::from_blocked(6, 6, 1.0, vec![false; 36]);
-        let mut env = GridEnv::new(
-            grid,
-            Cell::new(0, 0),
-            Cell::new(5, 5),
-            RewardPreset::Shortest,
-        );
+        let mut env = open_env(6, 6);
         let config = LearnerConfig {
             target_period: 3,
             learning_starts: 0,
@@ -776,13 +776,7 @@ mod tests {
     #[test]
     fn tabu_mask_avoids_visited_cells_in_both_branches() {
         // 3 x 1 corridor, agent in the middle after stepping right from the visited start.
-        let grid = OccupancyGrid::from_blocked(3, 1, 1.0, vec![false; 3]);
-        let mut env = GridEnv::new(
-            grid,
-            Cell::new(0, 0),
-            Cell::new(2, 0),
-            RewardPreset::Shortest,
-        );
+        let mut env = open_env(3, 1);
         env.step(Action::Right);
         let cfg = LearnerConfig {
             mask: ActionMask::Tabu,
@@ -913,14 +907,8 @@ mod tests {
     #[test]
     fn keep_best_returns_the_network_of_the_shortest_evaluated_path() {
         // An open 9 x 9 field with a short budget: evaluations see paths of several lengths.
-        let grid = OccupancyGrid::from_blocked(9, 9, 1.0, vec![false; 81]);
         let run = |keep_best, seed| {
-            let mut env = GridEnv::new(
-                grid.clone(),
-                Cell::new(0, 0),
-                Cell::new(8, 8),
-                RewardPreset::Shortest,
-            );
+            let mut env = open_env(9, 9);
             let cfg = LearnerConfig {
                 episodes: 40,
                 eval_every: 5,
