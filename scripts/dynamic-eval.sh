@@ -2,7 +2,8 @@
 # The dynamic-worlds benchmark: on each bundled world with movers, over SEEDS seeds, A* driven
 # blind, A* repaired while driving, and each trained planner (ALGOS) driven closed-loop; one
 # table per world (success = reached the goal with no collision of any kind, collisions, time,
-# distance, repairs). The eval output stays in OUT; the tables go to OUT/dynamic.md and stdout.
+# distance, repairs). The eval output stays in OUT; the tables go to OUT/dynamic.md and stdout,
+# every drive to OUT/drives.csv.
 #
 #   scripts/dynamic-eval.sh [OUT] [-- EVAL FLAGS...]
 #
@@ -27,5 +28,7 @@ flags=(--world crossing.ron corridor.ron farmyard.ron complex-dynamic.ron
     --algo "${ALGOS:-iddqn}" --seeds "${SEEDS:-50}" --out "$out")
 [[ -n "${JOBS:-}" ]] && flags+=(--jobs "$JOBS")
 "$ROVER_SIM" eval "${flags[@]}" "$@" >/dev/null
+# Every drive, one row each.
+python3 scripts/dynamic-drives-csv.py "$out/results.json" > "$out/drives.csv"
 # The per-world driving tables of tables.md, with their headings.
 awk '/^### .*: driving among/{on=1} /^## /{on=0} on' "$out/tables.md" | tee "$out/dynamic.md"

@@ -3,7 +3,8 @@
 //! (grown by the rover's radius and margin, forgotten after `memory_s`), and tracks (clusters
 //! of returns followed from scan to scan, with a measured velocity) whose cells are predicted
 //! step by step over a horizon. The plan is repaired by space-time A* (`spacetime`) from the
-//! rover's cell whenever the plan would meet a predicted cell, and every `replan_every_s`; a
+//! rover's cell whenever the plan would meet a predicted cell, and every `replan_every_s`,
+//! each step in a cell where movers have been seen costing `traffic_cost` moves more; a
 //! repair may wait in place, which stops the rover. A policy whose input shows the observed
 //! cells may propose the repair first ([`Repair`]); it is taken when it meets no predicted
 //! cell. A guard stops or slows the rover for a dynamic return right ahead, and when no
@@ -67,11 +68,24 @@ pub struct NavigatorConfig {
     /// Predict a track back the way it came as well as ahead (a patrol turns round at its
     /// ends), so the rover never trails a mover down a lane.
     pub predict_both_ways: bool,
+    /// With `predict_both_ways`, once the rover has come no closer to the goal for
+    /// `patience_s`, the run back the way a track came is a cost of this many moves per step
+    /// in its cells rather than forbidden, until it comes closer (0: always forbidden).
+    pub back_run_cost: u32,
+    /// Seconds without coming closer to the goal (in static moves) before `back_run_cost`
+    /// applies.
+    pub patience_s: f32,
     /// Getting out of the way is not held up by the guard.
     pub escape_ignores_guard: bool,
+    /// The way out of the way keeps out of each cell while it is predicted occupied (one move
+    /// per step), not only out of what is predicted there next step.
+    pub escape_in_time: bool,
     /// A periodic repair replaces a plan that still works only when it is at least this many
     /// steps shorter.
     pub switch_margin_steps: usize,
+    /// Extra cost, in moves, of a step in a cell where a dynamic return has been seen during
+    /// the drive: of two ways, the one that spends fewer steps where movers go is taken.
+    pub traffic_cost: u32,
     /// When no repair exists, a cell counts as out of the way when no track's straight run
     /// passes within this distance of its centre within `horizon_steps`, m.
     pub threat_distance: f32,
@@ -86,7 +100,7 @@ impl Default for NavigatorConfig {
             cluster_gap: 0.6,
             horizon_steps: 16,
             move_time_factor: 1.2,
-            time_slack_steps: 1.0,
+            time_slack_steps: 1.5,
             replan_every_s: 2.0,
             stop_distance: 0.5,
             slow_distance: 1.5,
@@ -94,11 +108,15 @@ impl Default for NavigatorConfig {
             ahead_half_angle: 0.8,
             turn_rate: 2.0,
             velocity_scans: 8,
-            track_margin: 0.3,
+            track_margin: 0.5,
             predict_both_ways: true,
-            escape_ignores_guard: true,
+            back_run_cost: 8,
+            patience_s: 20.0,
+            escape_ignores_guard: false,
+            escape_in_time: true,
             switch_margin_steps: 2,
-            threat_distance: 1.0,
+            threat_distance: 1.5,
+            traffic_cost: 4,
         }
     }
 }
@@ -125,6 +143,7 @@ impl NavigatorConfig {
             ("slow_distance", self.slow_distance),
             ("track_margin", self.track_margin),
             ("threat_distance", self.threat_distance),
+            ("patience_s", self.patience_s),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -142,6 +161,14 @@ impl NavigatorConfig {
                 "ahead_half_angle must be in [0, pi], got {}",
                 self.ahead_half_angle
             ));
+        }
+        for (name, v) in [
+            ("traffic_cost", self.traffic_cost),
+            ("back_run_cost", self.back_run_cost),
+        ] {
+            if v > 64 {
+                return Err(format!("{name} must be at most 64, got {v}"));
+            }
         }
         for (name, v, max) in [
             ("horizon_steps", self.horizon_steps, 64),
@@ -291,6 +318,10 @@ pub struct Navigator<'a> {
     dynamic_points: Vec<Vector>,
     tracks: Vec<Track>,
     occupancy: Occupancy,
+    /// The tracks' runs back, when they are a cost (`back_run_cost`).
+    back: Occupancy,
+    /// The fewest static moves to the goal the rover has been at, and since when.
+    closest: (u32, f64),
     planner: spacetime::Planner,
     /// The plan waits in the rover's cell.
     waiting: bool,
@@ -340,6 +371,8 @@ impl<'a> Navigator<'a> {
             dynamic_points: Vec::new(),
             tracks: Vec::new(),
             occupancy: Occupancy::new(n, config.horizon_steps),
+            back: Occupancy::new(n, config.horizon_steps),
+            closest: (u32::MAX, 0.0),
             planner: spacetime::Planner::new(),
             waiting: false,
             escaping: false,
@@ -373,6 +406,10 @@ impl<'a> Navigator<'a> {
         let position = state.position();
         let here = self.grid.cell_at(state.x, state.y);
         self.follow(here);
+        let to_go = self.distance[self.grid.index(here)];
+        if to_go < self.closest.0 {
+            self.closest = (to_go, t);
+        }
         let mut repaired = None;
         let mut due = false;
         if t + 1e-9 >= self.next_scan {
@@ -575,6 +612,9 @@ impl<'a> Navigator<'a> {
         let n = self.seen.len();
         let horizon = self.config.horizon_steps;
         self.occupancy.clear();
+        self.back.clear();
+        let soft_back = self.config.back_run_cost > 0
+            && t - self.closest.1 > self.config.patience_s as f64;
         let memory = self.config.memory_s as f64;
         for i in 0..n {
             if t - self.seen[i] <= memory {
@@ -618,7 +658,11 @@ impl<'a> Navigator<'a> {
                     let p = track.centre + velocity * tau;
                     self.for_cells_near(p, reach, |navigator, index| {
                         for step in first..=last {
-                            navigator.occupancy.mark(step, index);
+                            if soft_back && sign < 0.0 {
+                                navigator.back.mark(step, index);
+                            } else {
+                                navigator.occupancy.mark(step, index);
+                            }
                         }
                     });
                 }
@@ -690,6 +734,15 @@ impl<'a> Navigator<'a> {
                         .find(|(c, _)| *c == next)
                         .map_or(0, |(_, k)| *k)
                 };
+                let (seen, back) = (&self.seen, &self.back);
+                let (traffic, back_cost) = (self.config.traffic_cost, self.config.back_run_cost);
+                let extra = |step: usize, i: usize| {
+                    let mut cost = if seen[i].is_finite() { traffic } else { 0 };
+                    if back.at(step, i) {
+                        cost += back_cost;
+                    }
+                    cost
+                };
                 self.planner
                     .plan(
                         self.grid,
@@ -698,6 +751,7 @@ impl<'a> Navigator<'a> {
                         here,
                         self.goal,
                         turn_steps,
+                        extra,
                     )
                     .map(|cells| (cells, "astar".to_string()))
             }
@@ -776,30 +830,42 @@ impl<'a> Navigator<'a> {
         }
         let n = grid.cols() * grid.rows();
         let start = grid.index(here);
-        // First never through what is predicted there next step; failing that, only never
-        // through a tracked object itself.
+        // First never through a cell predicted occupied when the rover would be in it (one
+        // move or wait per step); failing that, only never through a tracked object itself.
+        let horizon = self.config.horizon_steps;
         let mut found = None;
         for strict in [true, false] {
-            let mut came_from = vec![usize::MAX; n];
+            // States are (cell, step), the step counted up to the horizon when strict.
+            let steps = if strict && self.config.escape_in_time {
+                horizon
+            } else {
+                0
+            };
+            let mut came_from = vec![usize::MAX; n * (steps + 1)];
             came_from[start] = start;
-            let mut queue = std::collections::VecDeque::from([here]);
-            while let Some(cell) = queue.pop_front() {
+            let mut queue = std::collections::VecDeque::from([start]);
+            while let Some(s) = queue.pop_front() {
+                let (step, cell) = (s / n, grid.cell_of_index(s % n));
                 let (x, y) = grid.cell_center(cell);
                 if !self.threatened(Vector::new(x, y), t) {
-                    found = Some((cell, came_from));
+                    found = Some((s, came_from));
                     break;
                 }
-                for next in grid.free_neighbours(cell) {
+                let waits = (steps > 0).then_some(cell);
+                for next in grid.free_neighbours(cell).chain(waits) {
                     let j = grid.index(next);
-                    let passable = if strict {
-                        !self.occupancy.at(1, j)
-                    } else {
+                    let passable = if !strict {
                         let (x, y) = grid.cell_center(next);
                         !self.inside_track(Vector::new(x, y), t)
+                    } else if steps > 0 {
+                        !self.occupancy.at(step + 1, j)
+                    } else {
+                        !self.occupancy.at(1, j)
                     };
-                    if came_from[j] == usize::MAX && passable {
-                        came_from[j] = grid.index(cell);
-                        queue.push_back(next);
+                    let to = (step + 1).min(steps) * n + j;
+                    if came_from[to] == usize::MAX && passable {
+                        came_from[to] = s;
+                        queue.push_back(to);
                     }
                 }
             }
@@ -807,25 +873,27 @@ impl<'a> Navigator<'a> {
                 break;
             }
         }
-        let Some((target, came_from)) = found else {
+        let Some((end, came_from)) = found else {
             // Nowhere to go: leave it to the guard.
             self.waiting = false;
             self.escaping = false;
             return None;
         };
-        self.waiting = target == here;
+        let mut timed = vec![grid.cell_of_index(end % n)];
+        let mut at = end;
+        while at != start {
+            at = came_from[at];
+            timed.push(grid.cell_of_index(at % n));
+        }
+        timed.reverse();
+        // Out of the way already, or the way out starts by waiting here: stand still.
+        self.waiting = timed.get(1).is_none_or(|c| *c == here);
         if self.waiting {
             return None;
         }
-        let mut cells = vec![target];
-        let mut at = grid.index(target);
-        while at != start {
-            at = came_from[at];
-            cells.push(grid.cell_of_index(at));
-        }
-        cells.reverse();
+        let mut cells = timed.clone();
+        cells.dedup();
         self.escaping = true;
-        let timed = cells.clone();
         Some(self.adopt(
             t,
             here,

@@ -2,9 +2,12 @@
 //! movers are predicted to be. States are (cell, step); each step the rover moves to a
 //! 4-neighbour or waits, taking one move's time; a state is forbidden when its cell is
 //! predicted occupied at that step, and a move when it swaps cells with something coming the
-//! other way. Beyond the prediction horizon nothing is known, so the
-//! cost to go is the static distance, which is also the (exact beyond the horizon, hence
-//! consistent) heuristic: the first horizon or goal state taken off the queue is optimal.
+//! other way. A step costs one, plus an extra cost of the cell and step it ends in (the
+//! navigator's traffic, cells where movers have been seen, and its softer predictions), so
+//! that of two equally fast ways the one that spends fewer steps where movers go is taken. Beyond the prediction horizon nothing is
+//! known, so the cost to go is the static distance, which is also the (exact beyond the
+//! horizon, and consistent since every step costs at least one) heuristic: the first horizon
+//! or goal state taken off the queue is the cheapest.
 //! Written here because it is forty lines over the grid's own types.
 
 use std::cmp::Reverse;
@@ -76,6 +79,7 @@ pub fn distances_to(grid: &OccupancyGrid, goal: Cell) -> Vec<u32> {
 #[derive(Clone, Debug, Default)]
 pub struct Planner {
     came_from: Vec<u32>,
+    cost: Vec<u32>,
     stamp: Vec<u32>,
     generation: u32,
     open: BinaryHeap<(Reverse<u32>, Reverse<u32>)>,
@@ -84,6 +88,7 @@ pub struct Planner {
 /// The state a state was reached from (itself for the start), under the current generation.
 struct Visited<'a> {
     came_from: &'a mut [u32],
+    cost: &'a mut [u32],
     stamp: &'a mut [u32],
     generation: u32,
 }
@@ -93,9 +98,19 @@ impl Visited<'_> {
         (self.stamp[s] == self.generation).then(|| self.came_from[s] as usize)
     }
 
-    fn set(&mut self, s: usize, from: usize) {
+    /// The cheapest cost found to `s` so far (`u32::MAX`: not reached).
+    fn cost(&self, s: usize) -> u32 {
+        if self.stamp[s] == self.generation {
+            self.cost[s]
+        } else {
+            u32::MAX
+        }
+    }
+
+    fn set(&mut self, s: usize, from: usize, cost: u32) {
         self.stamp[s] = self.generation;
         self.came_from[s] = from as u32;
+        self.cost[s] = cost;
     }
 }
 
@@ -105,10 +120,12 @@ impl Planner {
         Planner::default()
     }
 
-    /// The fastest way from `start` to `goal` (one entry per step, so a wait repeats a cell),
-    /// avoiding `occupancy`; after the horizon it follows the static shortest path. A first
-    /// move into `next` may only start after `turn_steps(next)` steps in `start` (turning in
-    /// place toward it). `None` when every way is blocked within the horizon.
+    /// The cheapest way from `start` to `goal` (one entry per step, so a wait repeats a
+    /// cell), avoiding `occupancy`; after the horizon it follows the static shortest path.
+    /// A step within the horizon costs one plus `extra(step, index)` of the cell it ends in. A
+    /// first move into `next` may only start after `turn_steps(next)` steps in `start`
+    /// (turning in place toward it). `None` when every way is blocked within the horizon.
+    #[allow(clippy::too_many_arguments)]
     pub fn plan(
         &mut self,
         grid: &OccupancyGrid,
@@ -117,6 +134,7 @@ impl Planner {
         start: Cell,
         goal: Cell,
         turn_steps: impl Fn(Cell) -> usize,
+        extra: impl Fn(usize, usize) -> u32,
     ) -> Option<Vec<Cell>> {
         let n = grid.cols() * grid.rows();
         let horizon = occupancy.horizon();
@@ -124,6 +142,7 @@ impl Planner {
         if self.stamp.len() < states {
             self.stamp = vec![0; states];
             self.came_from = vec![0; states];
+            self.cost = vec![0; states];
             self.generation = 0;
         }
         self.generation = self.generation.wrapping_add(1);
@@ -133,6 +152,7 @@ impl Planner {
         }
         let mut visited = Visited {
             came_from: &mut self.came_from,
+            cost: &mut self.cost,
             stamp: &mut self.stamp,
             generation: self.generation,
         };
@@ -144,11 +164,16 @@ impl Planner {
             return None;
         }
         let first = state(start, 0);
-        visited.set(first, first);
+        visited.set(first, first, 0);
         open.push((Reverse(d0), Reverse(first as u32)));
-        while let Some((_, Reverse(s))) = open.pop() {
+        while let Some((Reverse(f), Reverse(s))) = open.pop() {
             let s = s as usize;
             let (step, index) = (s / n, s % n);
+            let g = visited.cost(s);
+            // Reached more cheaply since it was queued.
+            if f > g + distance[index] {
+                continue;
+            }
             let cell = grid.cell_of_index(index);
             if cell == goal || step == horizon {
                 let mut cells = vec![cell];
@@ -197,7 +222,9 @@ impl Planner {
                 // Swapping cells with something coming the other way is a collision too.
                 let swap =
                     next != cell && occupancy.at(arrive - 1, j) && occupancy.at(arrive, index);
-                if visited.get(to).is_some()
+                let turning: u32 = (step + 1..=step + delay).map(|k| 1 + extra(k, index)).sum();
+                let cost = g + turning + 1 + extra(arrive, j);
+                if visited.cost(to) <= cost
                     || (step + 1..=step + delay).any(|k| occupancy.at(k, index))
                     || occupancy.at(arrive, j)
                     || swap
@@ -209,14 +236,14 @@ impl Planner {
                 let mut from = s;
                 for k in step + 1..=step + delay {
                     let wait = state(start, k);
-                    if visited.get(wait).is_none() {
-                        visited.set(wait, from);
+                    let waited = g + (step + 1..=k).map(|m| 1 + extra(m, index)).sum::<u32>();
+                    if visited.cost(wait) > waited {
+                        visited.set(wait, from, waited);
                     }
                     from = wait;
                 }
-                visited.set(to, from);
-                let f = arrive as u32 + distance[j];
-                open.push((Reverse(f), Reverse(to as u32)));
+                visited.set(to, from, cost);
+                open.push((Reverse(cost + distance[j]), Reverse(to as u32)));
             }
         }
         None
@@ -250,6 +277,7 @@ mod tests {
                 Cell::new(0, 1),
                 goal,
                 |_| 0,
+                |_, _| 0,
             )
             .unwrap();
         assert_eq!(path.len(), 7);
@@ -267,7 +295,7 @@ mod tests {
             occupancy.mark(step, grid.index(Cell::new(6 - step as u16, 1)));
         }
         let path = Planner::new()
-            .plan(&grid, &d, &occupancy, Cell::new(1, 1), goal, |_| 0)
+            .plan(&grid, &d, &occupancy, Cell::new(1, 1), goal, |_| 0, |_, _| 0)
             .unwrap();
         // No cell is occupied when the rover is in it.
         for (step, cell) in path.iter().enumerate() {
@@ -297,6 +325,7 @@ mod tests {
                 Cell::new(0, 1),
                 goal,
                 |_| 2,
+                |_, _| 0,
             )
             .unwrap();
         assert_eq!(
@@ -309,5 +338,43 @@ mod tests {
             ]
         );
         assert_eq!(path.len(), 9);
+    }
+
+    /// A 5 x 3 field whose middle row is open in columns 1 to 3 only: from (2, 0) to (2, 2)
+    /// straight through (2, 1) in two moves, or round by (1, 1) or (3, 1) in four.
+    fn gap_field() -> OccupancyGrid {
+        let mut blocked = vec![false; 15];
+        blocked[5] = true;
+        blocked[9] = true;
+        OccupancyGrid::from_blocked(5, 3, 1.0, blocked)
+    }
+
+    #[test]
+    fn a_costly_cell_is_crossed_when_the_detour_costs_more_and_avoided_when_it_costs_less() {
+        let grid = gap_field();
+        let (start, goal) = (Cell::new(2, 0), Cell::new(2, 2));
+        let d = distances_to(&grid, goal);
+        let gap = grid.index(Cell::new(2, 1));
+        let plan = |extra: u32| {
+            Planner::new()
+                .plan(
+                    &grid,
+                    &d,
+                    &Occupancy::new(15, 8),
+                    start,
+                    goal,
+                    |_| 0,
+                    |_, i| if i == gap { extra } else { 0 },
+                )
+                .unwrap()
+        };
+        // One extra move's cost in the gap: still cheaper than the two-move detour.
+        let straight = plan(1);
+        assert_eq!(straight, vec![start, Cell::new(2, 1), goal]);
+        // Three: the detour (four moves, cost four) beats the gap (two moves, cost five).
+        let round = plan(3);
+        assert_eq!(round.len(), 5, "{round:?}");
+        assert!(!round.contains(&Cell::new(2, 1)), "{round:?}");
+        assert_eq!(round.last(), Some(&goal));
     }
 }

@@ -454,6 +454,14 @@ fn bad_closed_loop_settings_are_one_line_errors() {
         ),
         ("horizon_steps=-1", "--nav: invalid value"),
         ("slow_factor", "--nav slow_factor: expected KEY=JSON"),
+        (
+            "traffic_cost=65",
+            "--nav: traffic_cost must be at most 64, got 65",
+        ),
+        (
+            "patience_s=-1",
+            "--nav: patience_s must be zero or positive, got -1",
+        ),
     ] {
         assert_refused(
             &["drive", "--world", "corridor.ron", "--replan", "--nav", kv],
