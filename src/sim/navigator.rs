@@ -613,8 +613,8 @@ impl<'a> Navigator<'a> {
         let horizon = self.config.horizon_steps;
         self.occupancy.clear();
         self.back.clear();
-        let soft_back = self.config.back_run_cost > 0
-            && t - self.closest.1 > self.config.patience_s as f64;
+        let soft_back =
+            self.config.back_run_cost > 0 && t - self.closest.1 > self.config.patience_s as f64;
         let memory = self.config.memory_s as f64;
         for i in 0..n {
             if t - self.seen[i] <= memory {

@@ -295,7 +295,15 @@ mod tests {
             occupancy.mark(step, grid.index(Cell::new(6 - step as u16, 1)));
         }
         let path = Planner::new()
-            .plan(&grid, &d, &occupancy, Cell::new(1, 1), goal, |_| 0, |_, _| 0)
+            .plan(
+                &grid,
+                &d,
+                &occupancy,
+                Cell::new(1, 1),
+                goal,
+                |_| 0,
+                |_, _| 0,
+            )
             .unwrap();
         // No cell is occupied when the rover is in it.
         for (step, cell) in path.iter().enumerate() {
