@@ -77,6 +77,9 @@ pub struct NavigatorConfig {
     pub patience_s: f32,
     /// Getting out of the way is not held up by the guard.
     pub escape_ignores_guard: bool,
+    /// When the guard stops the rover getting out of the way, another way out that keeps out
+    /// of the cell it was heading into is looked for at each scan.
+    pub reroute_stopped_escape: bool,
     /// The way out of the way keeps out of each cell while it is predicted occupied (one move
     /// per step), not only out of what is predicted there next step.
     pub escape_in_time: bool,
@@ -113,6 +116,7 @@ impl Default for NavigatorConfig {
             back_run_cost: 8,
             patience_s: 20.0,
             escape_ignores_guard: false,
+            reroute_stopped_escape: true,
             escape_in_time: true,
             switch_margin_steps: 2,
             threat_distance: 1.5,
@@ -412,7 +416,8 @@ impl<'a> Navigator<'a> {
         }
         let mut repaired = None;
         let mut due = false;
-        if t + 1e-9 >= self.next_scan {
+        let scanned = t + 1e-9 >= self.next_scan;
+        if scanned {
             self.next_scan += self.lidar.period();
             let scan = self.lidar.scan(physics);
             self.observe(physics, &scan);
@@ -437,14 +442,26 @@ impl<'a> Navigator<'a> {
             Some(w) => w.points().get(1).copied(),
             None => waypoints.points().get(segment + 1).copied(),
         };
-        // Getting out of the way is never held up by what it gets out of the way of.
-        let guard = if self.waiting {
+        let mut guard = if self.waiting {
             Guard::Stop
         } else if self.escaping && self.config.escape_ignores_guard {
             Guard::Go
         } else {
             self.guard_for(position, toward)
         };
+        // A way out of the way that the guard stops is no way out: at each scan, look for one
+        // that keeps out of the cell it was heading into.
+        if guard == Guard::Stop
+            && scanned
+            && self.escaping
+            && !self.waiting
+            && self.config.reroute_stopped_escape
+            && let Some(&next) = self.plan.get(self.progress + 1)
+            && let Some(rerouted) = self.escape(t, here, position, Some(next))
+        {
+            guard = self.guard_for(position, rerouted.points().get(1).copied());
+            repaired = Some(rerouted);
+        }
         if guard != self.guard {
             self.guard = guard;
             self.perception.guard.push((t, guard));
@@ -757,7 +774,7 @@ impl<'a> Navigator<'a> {
             }
         };
         let Some((timed, planner)) = timed else {
-            return self.escape(t, here, position);
+            return self.escape(t, here, position, None);
         };
         self.escaping = false;
         // A plan that stays in the rover's cell longer than turning toward its first move
@@ -813,13 +830,20 @@ impl<'a> Navigator<'a> {
         Waypoints::from_points(std::iter::once(position).chain(centres).chain(end))
     }
 
-    /// Drives to the nearest cell (breadth-first over the static grid's free cells not
-    /// occupied now) whose centre no track's straight run passes within the horizon, and
-    /// stops there.
-    fn escape(&mut self, t: f64, here: Cell, position: Vector) -> Option<Waypoints> {
+    /// Drives to the nearest cell (breadth-first over the static grid's free cells, kept out
+    /// of while predicted occupied) whose centre no track's straight run passes within the
+    /// horizon, never through `avoid`, and stops there.
+    fn escape(
+        &mut self,
+        t: f64,
+        here: Cell,
+        position: Vector,
+        avoid: Option<Cell>,
+    ) -> Option<Waypoints> {
         let grid = self.grid;
         // Keep going for the cell chosen before while it is still out of the way.
         if self.escaping
+            && avoid.is_none()
             && let Some(&target) = self.plan.last()
             && target != here
         {
@@ -853,6 +877,9 @@ impl<'a> Navigator<'a> {
                 }
                 let waits = (steps > 0).then_some(cell);
                 for next in grid.free_neighbours(cell).chain(waits) {
+                    if Some(next) == avoid {
+                        continue;
+                    }
                     let j = grid.index(next);
                     let passable = if !strict {
                         let (x, y) = grid.cell_center(next);
