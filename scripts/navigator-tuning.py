@@ -20,13 +20,19 @@ from concurrent.futures import ThreadPoolExecutor
 WORLDS = ["crossing.ron", "corridor.ron", "farmyard.ron", "complex-dynamic.ron"]
 
 
+def fail(why):
+    """A one-line error on stderr and exit 2, like rover-sim's own bad input."""
+    print(f"error: {why}", file=sys.stderr)
+    sys.exit(2)
+
+
 def drive(binary, world, seed, nav):
     cmd = [binary, "drive", "--world", world, "--replan", "--seed", str(seed), "--json"]
     for kv in nav:
         cmd += ["--nav", kv]
     out = subprocess.run(cmd, capture_output=True, text=True)
     if out.returncode != 0:
-        sys.exit(f"error: {' '.join(cmd)}: {out.stderr.strip()}")
+        fail(f"{' '.join(cmd)}: {out.stderr.strip()}")
     e = json.loads(out.stdout)["execution"]
     return e["reached"] and e["collisions"] == 0 and e["mover_collisions"] == 0
 
@@ -39,7 +45,7 @@ def main():
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     a = p.parse_args()
     if a.last < a.first:
-        sys.exit("error: LAST must not be below FIRST")
+        fail("LAST must not be below FIRST")
     binary = os.environ.get("ROVER_SIM", "target/release/rover-sim")
     seeds = range(a.first, a.last + 1)
     total = 0

@@ -4,10 +4,10 @@
 //! predicted occupied at that step, and a move when it swaps cells with something coming the
 //! other way. A step costs one, plus an extra cost of the cell and step it ends in (the
 //! navigator's traffic, cells where movers have been seen, and its softer predictions), so
-//! that of two equally fast ways the one that spends fewer steps where movers go is taken. Beyond the prediction horizon nothing is
-//! known, so the cost to go is the static distance, which is also the (exact beyond the
-//! horizon, and consistent since every step costs at least one) heuristic: the first horizon
-//! or goal state taken off the queue is the cheapest.
+//! that of two equally fast ways the one that spends fewer steps where movers go is taken.
+//! Beyond the prediction horizon nothing is known, so the cost to go is the static distance,
+//! which is also the (exact beyond the horizon, and consistent since every step costs at
+//! least one) heuristic: the first horizon or goal state taken off the queue is the cheapest.
 //! Written here because it is forty lines over the grid's own types.
 
 use std::cmp::Reverse;
@@ -233,10 +233,10 @@ impl Planner {
                     continue;
                 }
                 // The turning steps are waits in the start cell.
-                let mut from = s;
+                let (mut from, mut waited) = (s, g);
                 for k in step + 1..=step + delay {
                     let wait = state(start, k);
-                    let waited = g + (step + 1..=k).map(|m| 1 + extra(m, index)).sum::<u32>();
+                    waited += 1 + extra(k, index);
                     if visited.cost(wait) > waited {
                         visited.set(wait, from, waited);
                     }
