@@ -110,6 +110,10 @@ pub enum RewardPreset {
     /// -0.05 fresh, -0.30 revisit, -0.75 blocked or off-grid, +1.0 goal: the shortest path
     /// is the optimal policy for any discount.
     Shortest,
+    /// -0.05 per move (fresh or revisit), -0.75 blocked or off-grid, +1.0 goal: the shortest
+    /// path is optimal, and the reward depends only on the cell and the move, so a one-hot
+    /// input sees all it needs (a revisit penalty depends on the episode's history).
+    Steps,
 }
 
 impl RewardPreset {
@@ -130,6 +134,13 @@ impl RewardPreset {
                 off_grid: -0.75,
                 goal: 1.0,
             },
+            RewardPreset::Steps => RewardTable {
+                fresh: -0.05,
+                revisit: -0.05,
+                blocked: -0.75,
+                off_grid: -0.75,
+                goal: 1.0,
+            },
         }
     }
 
@@ -138,6 +149,7 @@ impl RewardPreset {
         match self {
             RewardPreset::Paper => "paper",
             RewardPreset::Shortest => "shortest",
+            RewardPreset::Steps => "steps",
         }
     }
 }
@@ -888,6 +900,36 @@ mod tests {
         let s2 = env.step(Action::Up);
         assert!(!s.terminated && s2.terminated);
         assert_eq!((s2.event, s2.reward), (MoveEvent::Goal, 1.0));
+    }
+
+    #[test]
+    fn steps_preset_charges_a_revisit_as_a_fresh_move() {
+        let mut env = small_env(RewardPreset::Steps);
+        let rewards: Vec<(MoveEvent, f32)> = [
+            Action::Right, // (1, 0): fresh
+            Action::Left,  // (0, 0): the start, visited
+            Action::Down,  // off the grid
+            Action::Up,    // (0, 1): fresh
+            Action::Right, // (1, 1) is the obstacle
+        ]
+        .into_iter()
+        .map(|a| {
+            let s = env.step(a);
+            (s.event, s.reward)
+        })
+        .collect();
+        assert_eq!(
+            rewards,
+            [
+                (MoveEvent::Fresh, -0.05),
+                (MoveEvent::Revisit, -0.05),
+                (MoveEvent::OffGrid, -0.75),
+                (MoveEvent::Fresh, -0.05),
+                (MoveEvent::Blocked, -0.75),
+            ]
+        );
+        assert_eq!(RewardPreset::Steps.table().goal, 1.0);
+        assert_eq!(RewardPreset::Steps.name(), "steps");
     }
 
     #[test]

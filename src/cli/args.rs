@@ -111,7 +111,7 @@ pub struct LearnerArgs {
     /// once its greedy path has settled, unless `--set stop_when_stable=0`.
     #[arg(long)]
     pub episodes: Option<usize>,
-    /// Reward preset the agent learns from: `shortest` (default, measured best) or `paper`.
+    /// Reward preset the agent learns from: `steps` (default, measured best), `shortest` or `paper`.
     #[arg(long, value_enum)]
     pub reward: Option<RewardPreset>,
     /// Override any learner hyperparameter, as KEY=JSON (repeatable), e.g.

@@ -91,7 +91,13 @@ pub struct LearnerConfig {
     /// untried move look better than a tried one under step costs: systematic exploration.
     pub output_init_scale: f32,
     /// Reward preset the agent learns from (the tables also record paper returns). Default
-    /// `shortest`: under `paper` a longer path scores more (see the README).
+    /// `steps`: under `paper` a longer path scores more (see the README); under `shortest`
+    /// the revisit penalty depends on the episode's history, which a one-hot input does not
+    /// show, and the learned Q-values came out biased by the exploration's revisits (-1.6 to
+    /// -2.0 where the true value is -0.89, on mixed-a), enough to turn the greedy path off
+    /// the shortest one. On the 16 tuning worlds (docs/tuning.md, third round) `steps` with
+    /// `exploring_starts` 1 and `max_episode_steps` 1000 planned the optimum in 91 of 96
+    /// runs, against 79 of 96 with `shortest` and neither.
     pub reward: RewardPreset,
     /// Training episodes: the budget's ceiling. Default 0: from the task, by
     /// [`LearnerConfig::budget`] (625 on `complex`, where IDDQN's episodes settle after 180-340).
@@ -104,6 +110,8 @@ pub struct LearnerConfig {
     /// found a shorter path.
     pub stop_when_stable: usize,
     /// Extra truncation after this many steps per episode (0: only the paper's reward floor).
+    /// Default 1000: under `steps` a wandering episode reaches the reward floor only after
+    /// 10 steps per cell (9,000 on a 30 x 30 grid); measured together with `reward` above.
     pub max_episode_steps: u32,
     /// Discount factor. Default 0.95: with 0.99 training settled later and one seed in
     /// five per world collapsed into a loop.
@@ -151,6 +159,13 @@ pub struct LearnerConfig {
     /// No effect in a world without movers.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub grid_movers: bool,
+    /// Share of the exploration episodes (those while epsilon is still falling) that start
+    /// at a free cell drawn at random (seeded) rather than at the task's start; the goal is
+    /// the task's. Later episodes, greedy evaluations and the planned path start at the
+    /// start. Default 1: on the tuning worlds 91 of 96 runs optimal, against 86 with 0.5
+    /// (docs/tuning.md, third round); starting near the goal, the early episodes reach it and
+    /// its value spreads back along long paths.
+    pub exploring_starts: f32,
 }
 
 impl Default for LearnerConfig {
@@ -172,10 +187,10 @@ impl Default for LearnerConfig {
             encoding: Encoding::OneHot,
             hidden: vec![128],
             output_init_scale: 0.1,
-            reward: RewardPreset::Shortest,
+            reward: RewardPreset::Steps,
             episodes: 0,
             stop_when_stable: 8,
-            max_episode_steps: 0,
+            max_episode_steps: 1000,
             gamma: 0.95,
             learning_rate: 3e-3,
             learning_rate_end: 3e-4,
@@ -191,6 +206,7 @@ impl Default for LearnerConfig {
             eval_every: 25,
             keep_best: true,
             grid_movers: false,
+            exploring_starts: 1.0,
         }
     }
 }
@@ -232,6 +248,11 @@ impl LearnerConfig {
             learning_rate: 1e-3,
             learning_rate_end: 1e-4,
             exploration_fraction: 0.3,
+            // The set's runs draw their own endpoints and cut their own episodes; their
+            // input shows the visited cells, so the revisit penalty is no hidden state.
+            reward: RewardPreset::Shortest,
+            exploring_starts: 0.0,
+            max_episode_steps: 0,
             ..self.clone()
         }
     }
@@ -335,6 +356,7 @@ impl LearnerConfig {
         unit("epsilon_start", self.epsilon_start)?;
         unit("epsilon_end", self.epsilon_end)?;
         unit("exploration_fraction", self.exploration_fraction)?;
+        unit("exploring_starts", self.exploring_starts)?;
         positive("learning_rate", self.learning_rate)?;
         positive("learning_rate_end", self.learning_rate_end)?;
         positive("max_grad_norm", self.max_grad_norm)?;

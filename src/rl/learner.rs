@@ -1,5 +1,6 @@
 //! The one training loop behind all eight planners. It reads top to bottom like CleanRL's
-//! `dqn.py`: act epsilon-greedily, step, fold n-step returns, store, sample, compute targets,
+//! `dqn.py`: start the episode (at the start, or while exploring at a random free cell), act
+//! epsilon-greedily, step, fold n-step returns, store, sample, compute targets,
 //! loss, gradient step, sync targets. The parts that differ between planners (target rule,
 //! replay, n-step, loss, action mask) are `LearnerConfig` values, never separate code paths.
 
@@ -21,6 +22,7 @@ use super::policy::{Policy, argmax, greedy_action};
 use super::replay::{Batch, Replay, ReplayStore, TransitionIn};
 use super::sum_tree::SumTree;
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
+use crate::grid::Cell;
 
 /// One training episode as recorded in `episodes.csv`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -311,6 +313,28 @@ impl Learner {
         self.stopped
     }
 
+    /// Resets `env` for training episode `episode`: at the task's start, or, while still
+    /// exploring, with probability `exploring_starts` at a free cell drawn at random (never
+    /// the goal).
+    fn begin_episode(&mut self, env: &mut GridEnv, episode: usize) {
+        env.reset(None);
+        let share = self.config.exploring_starts;
+        if share > 0.0 && !self.config.explored_by(episode) && self.rng.random::<f32>() < share {
+            let (cols, rows) = (env.grid().cols(), env.grid().rows());
+            // Drawn until free (the start is): a bounded number of tries.
+            for _ in 0..1000 {
+                let cell = Cell::new(
+                    self.rng.random_range(0..cols) as u16,
+                    self.rng.random_range(0..rows) as u16,
+                );
+                if !env.grid().is_blocked(cell) && cell != env.goal() {
+                    env.place_agent(cell);
+                    break;
+                }
+            }
+        }
+    }
+
     /// Runs one training episode (0-based `episode` sets epsilon and the annealing).
     pub fn run_episode(&mut self, env: &mut GridEnv, episode: usize) -> EpisodeRecord {
         let cfg = self.config.clone();
@@ -323,7 +347,7 @@ impl Learner {
         });
         self.replay.adapt_near_share(epsilon, progress);
         self.adam.lr = cfg.learning_rate_at(episode);
-        env.reset(None);
+        self.begin_episode(env, episode);
         self.pending.clear();
         self.encode_into(env, Which::Current);
         let (mut return_train, mut return_paper, mut loss_sum, mut loss_count) =
@@ -816,6 +840,52 @@ mod tests {
             .iter()
             .map(|e| (e.steps, e.return_train.to_bits(), e.mean_loss.to_bits()))
             .collect()
+    }
+
+    #[test]
+    fn exploring_starts_draw_free_cells_only_while_exploring() {
+        // 9 x 9 with a wall down column 4, open at the top row: 8 of 81 cells blocked.
+        let blocked_cells: Vec<bool> = (0..81).map(|i| i % 9 == 4 && i / 9 < 8).collect();
+        let grid = OccupancyGrid::from_blocked(9, 9, 1.0, blocked_cells);
+        let mut env = GridEnv::new(grid, Cell::new(0, 0), Cell::new(8, 0), RewardPreset::Steps);
+        let mut blocked = 0;
+        let cfg = |share| LearnerConfig {
+            episodes: 100,
+            exploring_starts: share,
+            ..config(1)
+        };
+        let mut learner = Learner::new(cfg(1.0), &env, 7);
+        let mut elsewhere = std::collections::HashSet::new();
+        // Exploration is the first 30% of the 100 episodes.
+        let exploring: Vec<usize> = (0..100)
+            .filter(|e| !learner.config().explored_by(*e))
+            .collect();
+        assert!((29..=31).contains(&exploring.len()));
+        for episode in 0..100 {
+            learner.begin_episode(&mut env, episode);
+            if exploring.contains(&episode) {
+                assert_ne!(env.agent(), env.goal());
+                blocked += usize::from(env.grid().is_blocked(env.agent()));
+                elsewhere.insert(env.agent());
+            } else {
+                assert_eq!(
+                    env.agent(),
+                    env.start(),
+                    "episode {episode} is past exploration"
+                );
+            }
+        }
+        assert_eq!(blocked, 0);
+        assert!(
+            elsewhere.len() > 15,
+            "30 draws gave {} cells",
+            elsewhere.len()
+        );
+        let mut learner = Learner::new(cfg(0.0), &env, 7);
+        for episode in 0..30 {
+            learner.begin_episode(&mut env, episode);
+            assert_eq!(env.agent(), env.start());
+        }
     }
 
     #[test]

@@ -200,6 +200,7 @@ fn missing_file_and_bad_flags() {
         ("max_grad_norm=-1", "max_grad_norm"),
         ("buffer_size=100000000000", "buffer_size"),
         ("hidden=[100000000]", "hidden"),
+        ("exploring_starts=1.5", "exploring_starts"),
     ] {
         assert_refused(&["train", "--world", "tiny.ron", "--set", set], key);
     }
