@@ -864,11 +864,10 @@ mod tests {
         );
     }
 
-    #[test]
-    fn shortest_preset_rewards() {
-        // Stepped, as for the paper table: fresh, revisit, blocked, off-grid, goal.
-        let mut env = small_env(RewardPreset::Shortest);
-        let rewards: Vec<(MoveEvent, f32)> = [
+    /// The events and rewards of five scripted moves from the start of a `small_env`: fresh,
+    /// the start again (visited), off the grid, (1, 0) again (revisit), the obstacle.
+    fn preset_rewards(env: &mut GridEnv) -> Vec<(MoveEvent, f32)> {
+        [
             Action::Right, // (1, 0): fresh
             Action::Left,  // (0, 0): the start, visited
             Action::Down,  // off the grid
@@ -880,9 +879,15 @@ mod tests {
             let s = env.step(a);
             (s.event, s.reward)
         })
-        .collect();
+        .collect()
+    }
+
+    #[test]
+    fn shortest_preset_rewards() {
+        // Stepped, as for the paper table: fresh, revisit, blocked, off-grid, goal.
+        let mut env = small_env(RewardPreset::Shortest);
         assert_eq!(
-            rewards,
+            preset_rewards(&mut env),
             [
                 (MoveEvent::Fresh, -0.05),
                 (MoveEvent::Revisit, -0.30),
@@ -905,26 +910,13 @@ mod tests {
     #[test]
     fn steps_preset_charges_a_revisit_as_a_fresh_move() {
         let mut env = small_env(RewardPreset::Steps);
-        let rewards: Vec<(MoveEvent, f32)> = [
-            Action::Right, // (1, 0): fresh
-            Action::Left,  // (0, 0): the start, visited
-            Action::Down,  // off the grid
-            Action::Up,    // (0, 1): fresh
-            Action::Right, // (1, 1) is the obstacle
-        ]
-        .into_iter()
-        .map(|a| {
-            let s = env.step(a);
-            (s.event, s.reward)
-        })
-        .collect();
         assert_eq!(
-            rewards,
+            preset_rewards(&mut env),
             [
                 (MoveEvent::Fresh, -0.05),
                 (MoveEvent::Revisit, -0.05),
                 (MoveEvent::OffGrid, -0.75),
-                (MoveEvent::Fresh, -0.05),
+                (MoveEvent::Revisit, -0.05),
                 (MoveEvent::Blocked, -0.75),
             ]
         );
