@@ -548,6 +548,13 @@ impl Encoding {
         )
     }
 
+    /// Whether the input shows, for each move, whether it leads into a cell visited this
+    /// episode: then the `shortest` reward's revisit penalty is no hidden state to it. A
+    /// one-hot or coordinate input does not show it.
+    pub fn shows_visited(self) -> bool {
+        !matches!(self, Encoding::OneHot | Encoding::Coordinates)
+    }
+
     /// Whether the input has the same size and meaning on every grid, so that a policy
     /// trained on some worlds can plan on others of any size.
     pub fn size_independent(self) -> bool {

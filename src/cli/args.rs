@@ -111,7 +111,9 @@ pub struct LearnerArgs {
     /// once its greedy path has settled, unless `--set stop_when_stable=0`.
     #[arg(long)]
     pub episodes: Option<usize>,
-    /// Reward preset the agent learns from: `steps` (default, measured best), `shortest` or `paper`.
+    /// Reward preset the agent learns from: `steps`, `shortest` or `paper`. Default `steps` for
+    /// the one-hot input, `shortest` for inputs that show the visited cells (`--set encoding=`;
+    /// they also start every episode at the start): each measured best for its input.
     #[arg(long, value_enum)]
     pub reward: Option<RewardPreset>,
     /// Override any learner hyperparameter, as KEY=JSON (repeatable), e.g.

@@ -44,6 +44,19 @@ impl LearnerArgs {
         let value = with_overrides(settings, &self.overrides, "--set", "hyperparameter")?;
         let mut config: LearnerConfig =
             serde_json::from_value(value).map_err(|e| anyhow!("--set: invalid value: {e}"))?;
+        // The reward and starts follow the input, unless given.
+        let given = |key: &str| {
+            self.overrides
+                .iter()
+                .any(|item| item.split_once('=').is_some_and(|(k, _)| k == key))
+        };
+        let fitted = config.for_encoding();
+        if !given("reward") {
+            config.reward = fitted.reward;
+        }
+        if !given("exploring_starts") {
+            config.exploring_starts = fitted.exploring_starts;
+        }
         if let Some(episodes) = self.episodes {
             config.episodes = episodes;
         }
@@ -278,4 +291,42 @@ pub fn pretrained_policy(world: &World) -> Result<PathBuf> {
             have.join(", ")
         }
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::RewardPreset;
+
+    fn args(reward: Option<RewardPreset>, overrides: &[&str]) -> LearnerArgs {
+        LearnerArgs {
+            episodes: None,
+            reward,
+            overrides: overrides.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn the_reward_and_starts_follow_the_input_unless_given() {
+        let fit = |a: LearnerArgs| {
+            let c = a.config(Algo::Iddqn).unwrap();
+            (c.reward, c.exploring_starts)
+        };
+        let ego = r#"encoding={"kind":"egocentric","k":9,"movers":true}"#;
+        assert_eq!(fit(args(None, &[])), (RewardPreset::Steps, 1.0));
+        assert_eq!(fit(args(None, &[ego])), (RewardPreset::Shortest, 0.0));
+        assert_eq!(
+            fit(args(
+                Some(RewardPreset::Steps),
+                &[ego, "exploring_starts=0.5"]
+            )),
+            (RewardPreset::Steps, 0.5)
+        );
+        assert_eq!(
+            fit(args(None, &[ego, "reward=\"paper\""])),
+            (RewardPreset::Paper, 0.0)
+        );
+        let patch = r#"encoding={"kind":"local-patch","k":5}"#;
+        assert_eq!(fit(args(None, &[patch])).0, RewardPreset::Shortest);
+    }
 }

@@ -97,7 +97,9 @@ pub struct LearnerConfig {
     /// -2.0 where the true value is -0.89, on mixed-a), enough to turn the greedy path off
     /// the shortest one. On the 16 tuning worlds (docs/tuning.md, third round) `steps` with
     /// `exploring_starts` 1 and `max_episode_steps` 1000 planned the optimum in 91 of 96
-    /// runs, against 79 of 96 with `shortest` and neither.
+    /// runs, against 79 of 96 with `shortest` and neither. An input that shows the visited
+    /// cells trains on `shortest` instead ([`LearnerConfig::for_encoding`]; the command line
+    /// applies it unless `reward` is given).
     pub reward: RewardPreset,
     /// Training episodes: the budget's ceiling. Default 0: from the task, by
     /// [`LearnerConfig::budget`] (625 on `complex`, where IDDQN's episodes settle after 180-340).
@@ -160,11 +162,12 @@ pub struct LearnerConfig {
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub grid_movers: bool,
     /// Share of the exploration episodes (those while epsilon is still falling) that start
-    /// at a free cell drawn at random (seeded) rather than at the task's start; the goal is
-    /// the task's. Later episodes, greedy evaluations and the planned path start at the
+    /// at a cell drawn at random (seeded) among those that can reach the goal, rather than at
+    /// the task's start; the goal is the task's. Later episodes, greedy evaluations and the planned path start at the
     /// start. Default 1: on the tuning worlds 91 of 96 runs optimal, against 86 with 0.5
     /// (docs/tuning.md, third round); starting near the goal, the early episodes reach it and
-    /// its value spreads back along long paths.
+    /// its value spreads back along long paths. 0 for an input that shows the visited cells
+    /// ([`LearnerConfig::for_encoding`]).
     pub exploring_starts: f32,
 }
 
@@ -255,6 +258,21 @@ impl LearnerConfig {
             max_episode_steps: 0,
             ..self.clone()
         }
+    }
+
+    /// This config with the reward and starts that suit an input showing the visited cells
+    /// ([`Encoding::shows_visited`]): `shortest`, every episode from the start. Unchanged for
+    /// the one-hot and coordinate inputs. On `farmyard`, IDDQN with the egocentric input and
+    /// the movers' layers, trained among the movers (seeds 1-3, each judged on 50 drive
+    /// seeds), reached the goal in 137 of 150 runs with these against 24 with `steps` and
+    /// exploring starts (docs/dynamic-worlds.md).
+    pub fn for_encoding(&self) -> LearnerConfig {
+        let mut config = self.clone();
+        if config.encoding.shows_visited() {
+            config.reward = RewardPreset::Shortest;
+            config.exploring_starts = 0.0;
+        }
+        config
     }
 
     /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].

@@ -1,8 +1,9 @@
 //! The one training loop behind all eight planners. It reads top to bottom like CleanRL's
-//! `dqn.py`: start the episode (at the start, or while exploring at a random free cell), act
-//! epsilon-greedily, step, fold n-step returns, store, sample, compute targets,
-//! loss, gradient step, sync targets. The parts that differ between planners (target rule,
-//! replay, n-step, loss, action mask) are `LearnerConfig` values, never separate code paths.
+//! `dqn.py`: start the episode (at the start, or while exploring at a random cell that
+//! reaches the goal), act epsilon-greedily, step, fold n-step returns, store, sample,
+//! compute targets, loss, gradient step, sync targets. The parts that differ between
+//! planners (target rule, replay, n-step, loss, action mask) are `LearnerConfig` values,
+//! never separate code paths.
 
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
@@ -314,20 +315,21 @@ impl Learner {
     }
 
     /// Resets `env` for training episode `episode`: at the task's start, or, while still
-    /// exploring, with probability `exploring_starts` at a free cell drawn at random (never
-    /// the goal).
+    /// exploring, with probability `exploring_starts` at a cell drawn at random from which
+    /// the goal can be reached (never the goal itself: a free pocket walled off from the goal
+    /// would only teach the floor's value).
     fn begin_episode(&mut self, env: &mut GridEnv, episode: usize) {
         env.reset(None);
         let share = self.config.exploring_starts;
         if share > 0.0 && !self.config.explored_by(episode) && self.rng.random::<f32>() < share {
             let (cols, rows) = (env.grid().cols(), env.grid().rows());
-            // Drawn until free (the start is): a bounded number of tries.
+            // Drawn until one can reach the goal (the start can): a bounded number of tries.
             for _ in 0..1000 {
                 let cell = Cell::new(
                     self.rng.random_range(0..cols) as u16,
                     self.rng.random_range(0..rows) as u16,
                 );
-                if !env.grid().is_blocked(cell) && cell != env.goal() {
+                if env.goal_distance(cell).is_some_and(|moves| moves > 0) {
                     env.place_agent(cell);
                     break;
                 }
@@ -843,11 +845,12 @@ mod tests {
     }
 
     #[test]
-    fn exploring_starts_draw_free_cells_only_while_exploring() {
-        // 9 x 9 with a wall down column 4, open at the top row: 8 of 81 cells blocked.
-        let blocked_cells: Vec<bool> = (0..81).map(|i| i % 9 == 4 && i / 9 < 8).collect();
+    fn exploring_starts_draw_cells_that_reach_the_goal_only_while_exploring() {
+        // 9 x 9 with a wall down all of column 4: the 36 free cells right of it cannot reach
+        // the goal, top left.
+        let blocked_cells: Vec<bool> = (0..81).map(|i| i % 9 == 4).collect();
         let grid = OccupancyGrid::from_blocked(9, 9, 1.0, blocked_cells);
-        let mut env = GridEnv::new(grid, Cell::new(0, 0), Cell::new(8, 0), RewardPreset::Steps);
+        let mut env = GridEnv::new(grid, Cell::new(0, 0), Cell::new(0, 8), RewardPreset::Steps);
         let mut blocked = 0;
         let cfg = |share| LearnerConfig {
             episodes: 100,
@@ -865,6 +868,11 @@ mod tests {
             learner.begin_episode(&mut env, episode);
             if exploring.contains(&episode) {
                 assert_ne!(env.agent(), env.goal());
+                assert!(
+                    env.agent().col < 4,
+                    "{:?} cannot reach the goal",
+                    env.agent()
+                );
                 blocked += usize::from(env.grid().is_blocked(env.agent()));
                 elsewhere.insert(env.agent());
             } else {
