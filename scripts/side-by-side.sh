@@ -52,13 +52,17 @@ print(planner["train_seconds"], steps, str(planner["optimal"]).lower())
 EOF
 }
 
-# The baseline's config as --set flags for the new binary (every field, as JSON). A baseline
-# without the stopping rule ran its whole budget, so the new binary does too.
+# The baseline's config as --set flags for the new binary (every field, as JSON). A field the
+# baseline did not have gets the value that does what the baseline did: no stopping rule (it
+# ran its whole budget), every episode from the start, no step cut, the network at the end.
 config_flags() {
     python3 - "$1" <<'EOF'
 import glob, json, sys
 config = json.load(open(glob.glob(sys.argv[1] + "/*/config.json")[0]))
 config.setdefault("stop_when_stable", 0)
+config.setdefault("exploring_starts", 0)
+config.setdefault("max_episode_steps", 0)
+config.setdefault("keep_best", False)
 for key, value in config.items():
     if key != "algo":
         print(f"--set={key}={json.dumps(value)}")
