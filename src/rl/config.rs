@@ -163,11 +163,11 @@ pub struct LearnerConfig {
     pub grid_movers: bool,
     /// Share of the exploration episodes (those while epsilon is still falling) that start
     /// at a cell drawn at random (seeded) among those that can reach the goal, rather than at
-    /// the task's start; the goal is the task's. Later episodes, greedy evaluations and the planned path start at the
-    /// start. Default 1: on the tuning worlds 91 of 96 runs optimal, against 86 with 0.5
-    /// (docs/tuning.md, third round); starting near the goal, the early episodes reach it and
-    /// its value spreads back along long paths. 0 for an input that shows the visited cells
-    /// ([`LearnerConfig::for_encoding`]).
+    /// the task's start; the goal is the task's. Later episodes, greedy evaluations and the
+    /// planned path start at the start. Default 1: on the tuning worlds 91 of 96 runs optimal,
+    /// against 86 with 0.5 (docs/tuning.md, third round); starting near the goal, the early
+    /// episodes reach it and its value spreads back along long paths. 0 for an input that
+    /// shows the visited cells ([`LearnerConfig::for_encoding`]).
     pub exploring_starts: f32,
 }
 
