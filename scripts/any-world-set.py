@@ -43,6 +43,7 @@ start or goal, or cut the start off from the goal, are dropped as they are place
 Usage (from the repository root):
 
     python3 scripts/any-world-set.py                      # write the 24 worlds
+    python3 scripts/any-world-set.py --long               # ... and the 4 long tuning worlds
     python3 scripts/any-world-set.py --check BIN          # ... then run `BIN grid --world F --json`
                                                           #     on each file, compare with the model
                                                           #     and print a table
@@ -876,8 +877,22 @@ FAMILIES = [
 ]
 
 
+# A third variant "c" of the long families, added after the split and never reported on: a
+# tuning set of paths over 110 moves, longer than any "a" or "b" tuning world
+# (worlds/any-world/tune-long/, written with --long).
+LONG_FAMILIES = [
+    (6, "serpentine", 606, (24, 24, 1.0), build_serpentine, ()),
+    (7, "corridor", 707, (26, 26, 1.0), build_corridor, ()),
+    (10, "slalom", 1010, (60, 20, 1.0), build_slalom, ()),
+    (12, "rings", 1212, (23, 23, 1.0), None, ()),
+]
+
+
 def split_of(family_number, variant):
-    """The fixed split: odd families send 'a' to tune, even families send 'b' to tune."""
+    """The fixed split: odd families send 'a' to tune, even families send 'b' to tune; every
+    'c' is a long tuning world."""
+    if variant == "c":
+        return "tune-long"
     a_to_tune = family_number % 2 == 1
     return "tune" if (variant == "a") == a_to_tune else "report"
 
@@ -885,7 +900,7 @@ def split_of(family_number, variant):
 def generate_world(number, family, seed, dims, builder, args, variant):
     cols, rows, cell = dims
     name = "%s-%s" % (family, variant)
-    world_seed = seed * 10 + (1 if variant == "a" else 2)
+    world_seed = seed * 10 + "abc".index(variant) + 1
     if builder is None:  # rings: nested rings (a) or a spiral (b)
         builder = build_rings if variant == "a" else build_spiral
     for attempt in range(MAX_ATTEMPTS):
@@ -911,6 +926,8 @@ def main():
     ap.add_argument("--out", default=None, help="output folder (default: worlds/any-world)")
     ap.add_argument("--check", metavar="BIN", help="validate every file with `BIN grid --world F --json`")
     ap.add_argument("--readme", action="store_true", help="with --check: write README.md with the table")
+    ap.add_argument("--long", action="store_true",
+                    help="also write the long tuning worlds (variant c) to tune-long/")
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     out = a.out or os.path.join(root, "worlds", "any-world")
@@ -919,32 +936,37 @@ def main():
 
     rows_out = []
     failed = False
-    for number, family, seed, dims_list, builder, args_list in FAMILIES:
-        for variant, dims, args in zip("ab", dims_list, args_list):
-            w, L = generate_world(number, family, seed, dims, builder, args, variant)
-            split = split_of(number, variant)
-            folder = os.path.join(out, split)
-            os.makedirs(folder, exist_ok=True)
-            path = os.path.join(folder, w.name + ".ron")
-            with open(path, "w", newline="\n") as f:
-                f.write(w.ron())
-            line = "%-14s %-6s %3d x %-3d %s m  blocked %4d (%4.1f%%)  A* %3d" % (
-                w.name, split, w.cols, w.rows, fmt(w.cell), len(w.blocked), 100 * w.ratio(), L)
-            if a.check:
-                p = subprocess.run([a.check, "grid", "--world", path, "--json"],
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
-                if p.returncode != 0:
-                    print("%s: REJECTED (exit %d): %s" % (path, p.returncode, p.stderr.strip()))
-                    failed = True
-                    continue
-                j = json.loads(p.stdout)
-                if (j["cols"], j["rows"], j["blocked"], j["shortest_path"]) != (w.cols, w.rows, len(w.blocked), L):
-                    print("%s: MISMATCH simulator %s vs model blocked %d, A* %d" % (path, p.stdout.strip(), len(w.blocked), L))
-                    failed = True
-                rows_out.append((w.name, split, j["cols"], j["rows"], w.cell, j["blocked"],
-                                 j["obstacle_ratio"], j["shortest_path"]))
-                line += "  ok"
-            print(line)
+    worlds = [(number, family, seed, builder, variant, dims, args)
+              for number, family, seed, dims_list, builder, args_list in FAMILIES
+              for variant, dims, args in zip("ab", dims_list, args_list)]
+    if a.long:
+        worlds += [(number, family, seed, builder, "c", dims, args)
+                   for number, family, seed, dims, builder, args in LONG_FAMILIES]
+    for number, family, seed, builder, variant, dims, args in worlds:
+        w, L = generate_world(number, family, seed, dims, builder, args, variant)
+        split = split_of(number, variant)
+        folder = os.path.join(out, split)
+        os.makedirs(folder, exist_ok=True)
+        path = os.path.join(folder, w.name + ".ron")
+        with open(path, "w", newline="\n") as f:
+            f.write(w.ron())
+        line = "%-14s %-6s %3d x %-3d %s m  blocked %4d (%4.1f%%)  A* %3d" % (
+            w.name, split, w.cols, w.rows, fmt(w.cell), len(w.blocked), 100 * w.ratio(), L)
+        if a.check:
+            p = subprocess.run([a.check, "grid", "--world", path, "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+            if p.returncode != 0:
+                print("%s: REJECTED (exit %d): %s" % (path, p.returncode, p.stderr.strip()))
+                failed = True
+                continue
+            j = json.loads(p.stdout)
+            if (j["cols"], j["rows"], j["blocked"], j["shortest_path"]) != (w.cols, w.rows, len(w.blocked), L):
+                print("%s: MISMATCH simulator %s vs model blocked %d, A* %d" % (path, p.stdout.strip(), len(w.blocked), L))
+                failed = True
+            rows_out.append((w.name, split, j["cols"], j["rows"], w.cell, j["blocked"],
+                             j["obstacle_ratio"], j["shortest_path"]))
+            line += "  ok"
+        print(line)
     if a.check and not failed:
         table = ["| world | set | grid (cols x rows) | cell (m) | blocked cells | A* length (moves) |",
                  "|---|---|---|---|---|---|"]
@@ -958,7 +980,7 @@ def main():
 
 
 def write_readme(out, table):
-    text = """# any-world: 24 generated worlds
+    text = """# any-world: 24 generated worlds, and 4 long ones for tuning
 
 Twelve families of worlds (rocks, orchard, maze, rooms, U-traps, serpentine, corridor,
 open field, dense clutter, slalom, a non-square mixed field, rings/spiral), two variants
@@ -972,6 +994,11 @@ reporting on the other.
 variant `b` in `report/`; for an even-numbered family it is the other way round. Each set
 therefore holds one variant of every family.
 
+**Long tuning worlds** (`--long`): a third variant `c` of serpentine, corridor, slalom and
+the spiral, in `tune-long/`, with A* paths of 114 to 177 moves, longer than any tuning world
+of the split. Added after the report set had been run, to tune for long paths without
+looking at the report set's; they are never reported on.
+
 Worlds on 0.5 m cells use a smaller rover (`radius: 0.2, margin: 0.05`), so obstacles are
 not grown (g = 0) and 2-cell corridors stay open; the others use the default rover.
 
@@ -980,7 +1007,7 @@ cell; A* length is 4-connected moves from the start cell to the goal cell):
 
 """
     text += "\n".join(table) + "\n\n"
-    text += "Regenerate and check: `python3 scripts/any-world-set.py --check BIN --readme`.\n"
+    text += "Regenerate and check: `python3 scripts/any-world-set.py --long --check BIN --readme`.\n"
     with open(os.path.join(out, "README.md"), "w", newline="\n") as f:
         f.write(text)
 
