@@ -32,6 +32,9 @@ impl LearnerArgs {
         if config.episodes == 0 {
             bail!("--episodes 0 sizes the budget from one world; a world set needs a number");
         }
+        if config.gamma == 0.0 {
+            bail!("gamma 0 takes the discount from one world's path; a world set needs a number");
+        }
         Ok(config)
     }
 

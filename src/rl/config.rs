@@ -115,8 +115,12 @@ pub struct LearnerConfig {
     /// Default 1000: under `steps` a wandering episode reaches the reward floor only after
     /// 10 steps per cell (9,000 on a 30 x 30 grid); measured together with `reward` above.
     pub max_episode_steps: u32,
-    /// Discount factor. Default 0.95: with 0.99 training settled later and one seed in
-    /// five per world collapsed into a loop.
+    /// Discount factor. Default 0: from the task, by [`LearnerConfig::discount`]: 0.95 up
+    /// to a 58-move A* path (so `simple` and `complex` train as before; with 0.99 everywhere
+    /// training settled later and one seed in five per world collapsed into a loop), and
+    /// exp(-3 / L) beyond it (0.974 at 114 moves, 0.983 at 177). On the four long tuning
+    /// worlds (114-177 moves) 0.95 gave 0 of 12 optimal runs and this rule 8 of 12
+    /// (docs/tuning.md).
     pub gamma: f32,
     /// Adam step size at the first episode. Default 3e-3: with 1e-3 the complex world
     /// was solved in 3 of 4 seeds, with 3e-3 in 4 of 4.
@@ -194,7 +198,7 @@ impl Default for LearnerConfig {
             episodes: 0,
             stop_when_stable: 8,
             max_episode_steps: 1000,
-            gamma: 0.95,
+            gamma: 0.0,
             learning_rate: 3e-3,
             learning_rate_end: 3e-4,
             max_grad_norm: 10.0,
@@ -256,6 +260,8 @@ impl LearnerConfig {
             reward: RewardPreset::Shortest,
             exploring_starts: 0.0,
             max_episode_steps: 0,
+            // No one path to take the discount from: the floor, as on the bundled worlds.
+            gamma: GAMMA_MIN,
             ..self.clone()
         }
     }
@@ -275,7 +281,18 @@ impl LearnerConfig {
         config
     }
 
-    /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`].
+    /// The discount for a task whose shortest path is `shortest_moves` long: the larger of
+    /// [`GAMMA_MIN`] and exp(-[`GAMMA_HORIZON`] / L), so that the goal's reward seen from the
+    /// start is discounted by at most e^-3 (about 0.05). At gamma 0.95 the values of
+    /// neighbouring cells 150 moves from the goal differ by about 2 gamma^150 (1 - gamma) =
+    /// 5e-5, below what the network resolves; the greedy path from the start then wanders.
+    pub fn discount(shortest_moves: usize) -> f32 {
+        let horizon = (-GAMMA_HORIZON / shortest_moves.max(1) as f64).exp() as f32;
+        horizon.max(GAMMA_MIN)
+    }
+
+    /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`] and
+    /// `gamma = 0` by its [`LearnerConfig::discount`].
     pub fn for_task(&self, task: &Task) -> LearnerConfig {
         self.for_grid(task.grid.free_count(), task.shortest_moves())
     }
@@ -286,7 +303,16 @@ impl LearnerConfig {
         if config.episodes == 0 {
             config.episodes = LearnerConfig::budget(free_cells, shortest_moves);
         }
+        if config.gamma == 0.0 {
+            config.gamma = LearnerConfig::discount(shortest_moves);
+        }
         config
+    }
+
+    /// Whether a field is left to the task (`episodes` or `gamma` 0), so that
+    /// [`LearnerConfig::for_grid`] must resolve it before training.
+    pub fn from_the_task(&self) -> bool {
+        self.episodes == 0 || self.gamma == 0.0
     }
 
     /// Epsilon for an episode: linear from start to end over `exploration_fraction` of the run.
@@ -370,7 +396,7 @@ impl LearnerConfig {
         for &width in &self.hidden {
             within("hidden", width, LIMITS.hidden_width)?;
         }
-        unit("gamma", self.gamma)?;
+        unit("gamma", self.gamma)?; // 0: from the task
         unit("epsilon_start", self.epsilon_start)?;
         unit("epsilon_end", self.epsilon_end)?;
         unit("exploration_fraction", self.exploration_fraction)?;
@@ -409,6 +435,13 @@ impl LearnerConfig {
         Ok(())
     }
 }
+
+/// The discount's floor: [`LearnerConfig::discount`] gives it to every path up to 58 moves.
+pub const GAMMA_MIN: f32 = 0.95;
+/// The discount's horizon in e-folds over the shortest path: gamma^L = e^-3 at L moves.
+/// Chosen on the long tuning worlds only (docs/tuning.md); on the six tuning worlds of 59-106
+/// moves it planned the optimum in 33 of 36 runs against 32 with 0.95.
+pub const GAMMA_HORIZON: f64 = 3.0;
 
 /// Episodes of budget per free cell of the task: on `complex` (675 free cells) about the 600
 /// episodes chosen there, and on the 50 x 50 `open-b` 2225, which it needs (docs/tuning.md).

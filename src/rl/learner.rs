@@ -110,10 +110,11 @@ pub struct Learner {
 
 impl Learner {
     /// A learner for an environment; every random source derives from `seed`.
-    /// A config whose `episodes` is 0 gets the budget of the environment's task.
+    /// A config whose `episodes` or `gamma` is 0 gets the budget or the discount of the
+    /// environment's task.
     pub fn new(config: LearnerConfig, env: &GridEnv, seed: u64) -> Learner {
         let grid = env.grid();
-        let config = if config.episodes == 0 {
+        let config = if config.from_the_task() {
             let shortest = crate::grid::shortest_path(grid, env.start(), env.goal())
                 .map_or(grid.cols() + grid.rows(), |path| path.len() - 1);
             config.for_grid(grid.free_count(), shortest)
@@ -939,6 +940,43 @@ mod tests {
             300,
             "a learner resolves the budget of its environment"
         );
+    }
+
+    #[test]
+    fn the_discount_follows_the_path_beyond_58_moves_only() {
+        // Up to 58 moves the floor, bit for bit: simple (42) and complex (52) train as before.
+        for moves in [1, 42, 52, 58] {
+            assert_eq!(LearnerConfig::discount(moves), 0.95, "{moves} moves");
+        }
+        // Beyond, gamma^L = e^-3: the goal seen from the start keeps ~5% of its reward.
+        for moves in [59, 114, 177, 400] {
+            let gamma = LearnerConfig::discount(moves);
+            assert!(gamma > 0.95, "{moves} moves: {gamma}");
+            let horizon = (gamma as f64).powi(moves as i32);
+            assert!((horizon - (-3.0f64).exp()).abs() < 1e-3, "{moves}: {horizon}");
+        }
+        assert!(LearnerConfig::discount(177) > LearnerConfig::discount(114));
+        // An explicit gamma is kept; 0 is replaced, by the learner too.
+        let fixed = LearnerConfig {
+            gamma: 0.9,
+            ..LearnerConfig::default()
+        };
+        assert_eq!(fixed.for_grid(675, 120).gamma, 0.9);
+        let resolved = LearnerConfig::default().for_grid(675, 120);
+        assert_eq!(resolved.gamma, LearnerConfig::discount(120));
+        assert!(!resolved.from_the_task());
+        let env = corridor_env();
+        let learner = Learner::new(
+            LearnerConfig {
+                episodes: 40,
+                ..LearnerConfig::default()
+            },
+            &env,
+            1,
+        );
+        assert_eq!(learner.config().gamma, 0.95, "a learner resolves the discount");
+        assert_eq!(learner.config().episodes, 40);
+        assert_eq!(LearnerConfig::default().for_world_set().gamma, 0.95);
     }
 
     #[test]
