@@ -420,10 +420,13 @@ fn dense_backward(
         }
         transpose_into(g_wt, g_w);
     }
+    // relu' as a factor of 0 or 1, multiplied in: written as `if z <= 0 { d = 0 }` (or as a
+    // select) this compiled to masked stores (`vmaskmovps`), which AMD's cores run as slow
+    // microcode; on an AMD EPYC they were 38% of the backward pass's profile samples in a
+    // `dqn` run on `complex`. For finite d the product differs only in the sign of a zero,
+    // which every later sum (each starts from +0) absorbs, so the results are the same bits.
     for (d, z) in dz_prev.as_mut_slice().iter_mut().zip(z_prev.as_slice()) {
-        if *z <= 0.0 {
-            *d = 0.0;
-        }
+        *d *= if *z <= 0.0 { 0.0 } else { 1.0 };
     }
 }
 
