@@ -65,8 +65,15 @@ impl SparseBatch {
     pub fn copy_sample(&mut self, b: usize, other: &SparseBatch, from_b: usize) {
         let n = other.len[from_b] as usize;
         let (dst, src) = (b * self.nnz, from_b * other.nnz);
-        self.idx[dst..dst + n].copy_from_slice(&other.idx[src..src + n]);
-        self.val[dst..dst + n].copy_from_slice(&other.val[src..src + n]);
+        if n == 1 {
+            // A one-hot sample: two stores, not two calls of memcpy for one element each
+            // (the calls were 7% of a `dqn` run's profile on `complex`).
+            self.idx[dst] = other.idx[src];
+            self.val[dst] = other.val[src];
+        } else {
+            self.idx[dst..dst + n].copy_from_slice(&other.idx[src..src + n]);
+            self.val[dst..dst + n].copy_from_slice(&other.val[src..src + n]);
+        }
         self.len[b] = n as u16;
     }
 }
@@ -410,12 +417,25 @@ fn dense_backward(
             .zip(a_prev.as_slice().chunks_exact(inputs))
             .zip(dz_prev.as_mut_slice().chunks_exact_mut(inputs))
         {
-            dp_s.fill(0.0);
+            // dp_s = 0 + the first term written at once (0 + x, as adding to a cleared column
+            // would give), then the rest added: no memset call per sample.
+            let mut first = true;
             for (o, &d) in dz_s.iter().enumerate() {
                 if d != 0.0 {
                     axpy(d, a_s, &mut grad[o * inputs..(o + 1) * inputs]);
-                    axpy(d, &rows[o * inputs..(o + 1) * inputs], dp_s);
+                    let row = &rows[o * inputs..(o + 1) * inputs];
+                    if first {
+                        for (p, w) in dp_s.iter_mut().zip(row) {
+                            *p = 0.0 + d * w;
+                        }
+                        first = false;
+                    } else {
+                        axpy(d, row, dp_s);
+                    }
                 }
+            }
+            if first {
+                dp_s.fill(0.0);
             }
         }
         transpose_into(g_wt, g_w);
