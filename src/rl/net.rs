@@ -61,6 +61,14 @@ impl SparseBatch {
         self.len[b] = n as u16;
     }
 
+    /// Prefetches the first cache lines of sample `b` ([`prefetch`]).
+    #[inline(always)]
+    pub(crate) fn prefetch_sample(&self, b: usize) {
+        prefetch(&self.idx[b * self.nnz]);
+        prefetch(&self.val[b * self.nnz]);
+        prefetch(&self.len[b]);
+    }
+
     /// Copies sample `from_b` of `other` into sample `b`.
     pub fn copy_sample(&mut self, b: usize, other: &SparseBatch, from_b: usize) {
         let n = other.len[from_b] as usize;
@@ -507,6 +515,22 @@ fn axpy(k: f32, x: &[f32], y: &mut [f32]) {
     for (y, x) in y.iter_mut().zip(x) {
         *y += k * x;
     }
+}
+
+/// Asks the CPU to start loading the cache line holding `value`: a hint, with no effect on
+/// results. For loops that read scattered memory whose addresses are known in advance.
+#[inline(always)]
+pub(crate) fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults and reads nothing the program sees; the pointer is that
+    // of a live reference.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            (value as *const T).cast::<i8>(),
+        )
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
 }
 
 /// Lanes of the dot products: one AVX register of f32.

@@ -67,6 +67,17 @@ impl ReplayStore {
         (self.action[slot], self.reward[slot], self.discount[slot])
     }
 
+    /// Starts loading a slot's lines into the cache, so that copying a minibatch of slots
+    /// scattered over the store waits for memory once rather than once per slot: the copies
+    /// were 11% of a `dqn` run's profile on `complex` (nine arrays, a cache miss each).
+    fn prefetch(&self, slot: usize) {
+        self.obs.prefetch_sample(slot);
+        self.next.prefetch_sample(slot);
+        crate::rl::net::prefetch(&self.action[slot]);
+        crate::rl::net::prefetch(&self.reward[slot]);
+        crate::rl::net::prefetch(&self.discount[slot]);
+    }
+
     fn copy_into(&self, slot: usize, batch: &mut Batch, b: usize) {
         batch.obs.copy_sample(b, &self.obs, slot);
         batch.next.copy_sample(b, &self.next, slot);
@@ -221,12 +232,16 @@ impl Replay {
     pub fn sample(&self, batch: &mut Batch, rng: &mut impl Rng) {
         let size = batch.size();
         match self {
+            // Every sampler draws its slots first, prefetching them, and copies them after.
             Replay::Uniform(store) => {
                 for b in 0..size {
                     let slot = rng.random_range(0..store.len());
-                    store.copy_into(slot, batch, b);
-                    batch.weight[b] = 1.0;
+                    store.prefetch(slot);
                     batch.source[b] = (0, slot);
+                }
+                for b in 0..size {
+                    store.copy_into(batch.source[b].1, batch, b);
+                    batch.weight[b] = 1.0;
                 }
             }
             Replay::Prioritized {
@@ -242,6 +257,9 @@ impl Replay {
                     *mass = rng.random_range(lo..hi);
                 }
                 tree.find_each(&batch.masses, &mut batch.leaves);
+                for &leaf in &batch.leaves {
+                    store.prefetch(leaf.min(store.len() - 1));
+                }
                 for b in 0..size {
                     let slot = batch.leaves[b].min(store.len() - 1);
                     store.copy_into(slot, batch, b);
@@ -266,12 +284,16 @@ impl Replay {
                 } else {
                     (near_share * size as f32).round() as usize
                 };
+                let pool_of = |b: usize| if b < from_near { (1, near) } else { (0, all) };
                 for b in 0..size {
-                    let (pool, store) = if b < from_near { (1, near) } else { (0, all) };
+                    let (pool, store) = pool_of(b);
                     let slot = rng.random_range(0..store.len());
-                    store.copy_into(slot, batch, b);
-                    batch.weight[b] = 1.0;
+                    store.prefetch(slot);
                     batch.source[b] = (pool, slot);
+                }
+                for b in 0..size {
+                    pool_of(b).1.copy_into(batch.source[b].1, batch, b);
+                    batch.weight[b] = 1.0;
                 }
             }
         }
