@@ -953,7 +953,10 @@ mod tests {
             let gamma = LearnerConfig::discount(moves);
             assert!(gamma > 0.95, "{moves} moves: {gamma}");
             let horizon = (gamma as f64).powi(moves as i32);
-            assert!((horizon - (-3.0f64).exp()).abs() < 1e-3, "{moves}: {horizon}");
+            assert!(
+                (horizon - (-3.0f64).exp()).abs() < 1e-3,
+                "{moves}: {horizon}"
+            );
         }
         assert!(LearnerConfig::discount(177) > LearnerConfig::discount(114));
         // An explicit gamma is kept; 0 is replaced, by the learner too.
@@ -974,7 +977,11 @@ mod tests {
             &env,
             1,
         );
-        assert_eq!(learner.config().gamma, 0.95, "a learner resolves the discount");
+        assert_eq!(
+            learner.config().gamma,
+            0.95,
+            "a learner resolves the discount"
+        );
         assert_eq!(learner.config().episodes, 40);
         assert_eq!(LearnerConfig::default().for_world_set().gamma, 0.95);
     }
