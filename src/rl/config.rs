@@ -114,6 +114,9 @@ pub struct LearnerConfig {
     /// Extra truncation after this many steps per episode (0: only the paper's reward floor).
     /// Default 1000: under `steps` a wandering episode reaches the reward floor only after
     /// 10 steps per cell (9,000 on a 30 x 30 grid); measured together with `reward` above.
+    /// On a task it is raised to [`EPISODE_STEPS_PER_MOVE`] times the A* length where that is
+    /// longer (paths over 250 moves at the default), so that an episode from the start can
+    /// always reach the goal; no bundled, tuning or report world needs it (at most 177 moves).
     pub max_episode_steps: u32,
     /// Discount factor. Default 0: from the task, by [`LearnerConfig::discount`]: 0.95 up
     /// to a 58-move A* path (so `simple` and `complex` train as before; with 0.99 everywhere
@@ -291,8 +294,9 @@ impl LearnerConfig {
         horizon.max(GAMMA_MIN)
     }
 
-    /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`] and
-    /// `gamma = 0` by its [`LearnerConfig::discount`].
+    /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`],
+    /// `gamma = 0` by its [`LearnerConfig::discount`], and a step cap shorter than
+    /// [`EPISODE_STEPS_PER_MOVE`] times the path raised to it.
     pub fn for_task(&self, task: &Task) -> LearnerConfig {
         self.for_grid(task.grid.free_count(), task.shortest_moves())
     }
@@ -305,6 +309,10 @@ impl LearnerConfig {
         }
         if config.gamma == 0.0 {
             config.gamma = LearnerConfig::discount(shortest_moves);
+        }
+        if config.max_episode_steps != 0 {
+            let floor = u32::try_from(EPISODE_STEPS_PER_MOVE * shortest_moves).unwrap_or(u32::MAX);
+            config.max_episode_steps = config.max_episode_steps.max(floor);
         }
         config
     }
@@ -436,6 +444,9 @@ impl LearnerConfig {
     }
 }
 
+/// The shortest step cap per move of the task's A* path: the held-out benchmark's own bound
+/// on a greedy rollout (4 x the A* length).
+pub const EPISODE_STEPS_PER_MOVE: usize = 4;
 /// The discount's floor: [`LearnerConfig::discount`] gives it to every path up to 58 moves.
 pub const GAMMA_MIN: f32 = 0.95;
 /// The discount's horizon in e-folds over the shortest path: gamma^L = e^-3 at L moves.

@@ -987,6 +987,23 @@ mod tests {
     }
 
     #[test]
+    fn the_step_cap_leaves_room_for_four_times_the_path() {
+        let default = LearnerConfig::default();
+        assert_eq!(default.for_grid(675, 52).max_episode_steps, 1000);
+        assert_eq!(default.for_grid(675, 250).max_episode_steps, 1000);
+        assert_eq!(default.for_grid(5000, 400).max_episode_steps, 1600);
+        let uncapped = LearnerConfig {
+            max_episode_steps: 0,
+            ..LearnerConfig::default()
+        };
+        assert_eq!(
+            uncapped.for_grid(5000, 400).max_episode_steps,
+            0,
+            "0 stays off"
+        );
+    }
+
+    #[test]
     fn a_run_stops_once_explored_and_its_greedy_path_is_stable() {
         let train = |stop_when_stable| {
             let mut env = corridor_env();

@@ -78,6 +78,7 @@ pub fn train_until(
     stop: Arc<AtomicBool>,
     observe: impl FnMut(&EpisodeRecord, &Learner) -> ControlFlow<()>,
 ) -> Trained {
+    let config = &config.for_task(task);
     let mut env = GridEnv::for_task(task, config.reward).with_max_steps(config.max_episode_steps);
     if config.grid_movers {
         env = env.with_task_movers(task, MoverDraw::Training(seed));
