@@ -277,14 +277,11 @@ impl Mlp {
             );
             row_sums(&act.dz[l], &mut grads.b[l]);
         }
-        // First layer: only the columns of inputs that were non-zero get gradient. The columns
-        // of the previous batch are cleared first, so the matrix is always the exact gradient
-        // while the work stays proportional to the batch's non-zeros, not to the input width.
+        // First layer: only the columns of inputs that were non-zero get gradient, each stored
+        // in the next free column of the compact `grads.w[0]` the first time the batch touches
+        // it (cleared then), so the work and the memory stay proportional to the batch's
+        // non-zeros, not to the input width.
         let h0 = self.sizes[1];
-        let g0 = grads.w[0].as_mut_slice();
-        for &j in &grads.touched {
-            g0[j as usize * h0..(j as usize + 1) * h0].fill(0.0);
-        }
         grads.touched.clear();
         grads.stamp_now = grads.stamp_now.wrapping_add(1);
         let dz0 = act.dz[0].as_slice();
@@ -293,11 +290,19 @@ impl Mlp {
             let base = s * x.nnz;
             for k in 0..x.len[s] as usize {
                 let (j, v) = (x.idx[base + k] as usize, x.val[base + k]);
-                if grads.stamp[j] != grads.stamp_now {
+                let slot = if grads.stamp[j] == grads.stamp_now {
+                    grads.slot[j] as usize
+                } else {
+                    let slot = grads.touched.len();
                     grads.stamp[j] = grads.stamp_now;
+                    grads.slot[j] = slot as u32;
                     grads.touched.push(j as u32);
-                }
-                for (g, dv) in g0[j * h0..(j + 1) * h0].iter_mut().zip(d) {
+                    grads.reserve_first_columns(slot + 1);
+                    grads.w[0].as_mut_slice()[slot * h0..(slot + 1) * h0].fill(0.0);
+                    slot
+                };
+                let g0 = &mut grads.w[0].as_mut_slice()[slot * h0..(slot + 1) * h0];
+                for (g, dv) in g0.iter_mut().zip(d) {
                     *g += v * dv;
                 }
             }
@@ -603,46 +608,78 @@ fn small_transposed(sizes: &[usize], l: usize) -> DMatrix<f32> {
     }
 }
 
-/// Gradients of every parameter, shaped like the network. Of the first layer only the
-/// columns in `touched` (inputs non-zero in the last batch) can be non-zero.
+/// Gradients of every parameter. Every layer but the first is shaped like the network; of the
+/// first only the columns of the inputs in `touched` (non-zero in the last batch) can be
+/// non-zero, and they are stored compactly: column `k` of `w[0]` is input `touched[k]`'s.
+/// With a one-hot input of 900 cells the first layer's gradient is then the batch's 64 columns
+/// side by side (32 KB) rather than scattered over a 460 KB matrix, which the backward pass,
+/// the norm and Adam each walked.
 #[derive(Clone, Debug)]
 pub struct Gradients {
-    /// dLoss/dW per layer.
+    /// dLoss/dW per layer (the first compact, as above).
     pub w: Vec<DMatrix<f32>>,
     /// dLoss/db per layer.
     pub b: Vec<DVector<f32>>,
-    /// First-layer input columns with gradient in the last backward pass.
+    /// First-layer input columns with gradient in the last backward pass, in the order of
+    /// their columns in `w[0]`.
     pub touched: Vec<u32>,
+    /// Per input: its column in `w[0]`, valid where `stamp` is `stamp_now`.
+    slot: Vec<u32>,
     stamp: Vec<u32>,
     stamp_now: u32,
 }
 
 impl Gradients {
-    /// Zero gradients for a network.
+    /// Zero gradients for a network (no first-layer column touched yet).
     pub fn zeros_like(net: &Mlp) -> Gradients {
         let inputs = net.sizes[0];
+        let mut w: Vec<DMatrix<f32>> = net
+            .w
+            .iter()
+            .map(|w| DMatrix::zeros(w.nrows(), w.ncols()))
+            .collect();
+        w[0] = DMatrix::zeros(net.sizes[1], 0);
         Gradients {
-            w: net
-                .w
-                .iter()
-                .map(|w| DMatrix::zeros(w.nrows(), w.ncols()))
-                .collect(),
+            w,
             b: net.b.iter().map(|b| DVector::zeros(b.len())).collect(),
-            touched: (0..inputs as u32).collect(),
+            touched: Vec::new(),
+            slot: vec![0; inputs],
             stamp: vec![0; inputs],
             stamp_now: 0,
         }
     }
 
+    /// The first layer's gradient column of `input` (`None`: zero, untouched by the batch).
+    pub fn first_layer_column(&self, input: usize) -> Option<&[f32]> {
+        let h0 = self.w[0].nrows();
+        let k = self.touched.iter().position(|&j| j as usize == input)?;
+        Some(&self.w[0].as_slice()[k * h0..(k + 1) * h0])
+    }
+
+    /// Room for at least `columns` first-layer columns (doubling, at most the input width):
+    /// allocates only while a run's batches still touch more inputs than ever before.
+    fn reserve_first_columns(&mut self, columns: usize) {
+        let have = self.w[0].ncols();
+        if columns > have {
+            let grown = columns.max(2 * have).min(self.slot.len());
+            let old = std::mem::replace(&mut self.w[0], DMatrix::zeros(0, 0));
+            self.w[0] = old.resize_horizontally(grown, 0.0);
+        }
+    }
+
+    /// The touched first-layer columns, side by side.
+    fn first_touched(&self) -> &[f32] {
+        &self.w[0].as_slice()[..self.touched.len() * self.w[0].nrows()]
+    }
+
     /// Global L2 norm over all parameters (sums of squares in eight lanes, as [`dot`]).
     pub fn norm(&self) -> f32 {
         let h0 = self.w[0].nrows();
-        let g0 = self.w[0].as_slice();
         let squares = |x: &[f32]| dot(x, x);
         let first: f32 = self
-            .touched
-            .iter()
-            .map(|&j| squares(&g0[j as usize * h0..(j as usize + 1) * h0]))
+            .first_touched()
+            .chunks_exact(h0.max(1))
+            .map(squares)
             .sum();
         let w: f32 = self.w[1..].iter().map(|m| squares(m.as_slice())).sum();
         let b: f32 = self.b.iter().map(|v| squares(v.as_slice())).sum();
@@ -651,15 +688,32 @@ impl Gradients {
 
     /// Scales every gradient in place.
     pub fn scale(&mut self, k: f32) {
-        let h0 = self.w[0].nrows();
-        let g0 = self.w[0].as_mut_slice();
-        for &j in &self.touched {
-            g0[j as usize * h0..(j as usize + 1) * h0]
-                .iter_mut()
-                .for_each(|v| *v *= k);
-        }
+        let n = self.touched.len() * self.w[0].nrows();
+        self.w[0].as_mut_slice()[..n]
+            .iter_mut()
+            .for_each(|v| *v *= k);
         self.w[1..].iter_mut().for_each(|m| *m *= k);
         self.b.iter_mut().for_each(|v| *v *= k);
+    }
+}
+
+/// Adam's moment estimates, shaped like the network.
+#[derive(Clone, Debug)]
+struct Moments {
+    w: Vec<DMatrix<f32>>,
+    b: Vec<DVector<f32>>,
+}
+
+impl Moments {
+    fn zeros_like(net: &Mlp) -> Moments {
+        Moments {
+            w: net
+                .w
+                .iter()
+                .map(|w| DMatrix::zeros(w.nrows(), w.ncols()))
+                .collect(),
+            b: net.b.iter().map(|b| DVector::zeros(b.len())).collect(),
+        }
     }
 }
 
@@ -689,8 +743,8 @@ pub struct Adam {
     pub beta2: f32,
     /// Denominator floor.
     pub eps: f32,
-    m: Gradients,
-    v: Gradients,
+    m: Moments,
+    v: Moments,
     t: i32,
 }
 
@@ -702,8 +756,8 @@ impl Adam {
             beta1: 0.9,
             beta2: 0.999,
             eps: 1e-8,
-            m: Gradients::zeros_like(net),
-            v: Gradients::zeros_like(net),
+            m: Moments::zeros_like(net),
+            v: Moments::zeros_like(net),
             t: 0,
         }
     }
@@ -741,11 +795,15 @@ impl Adam {
         // First layer lazily (as LazyAdam / SparseAdam): only the columns that received
         // gradient move, so a one-hot input of 900 cells costs one column per sample.
         let h0 = net.w[0].nrows();
-        for &j in &grads.touched {
+        for (&j, g) in grads
+            .touched
+            .iter()
+            .zip(grads.first_touched().chunks_exact(h0))
+        {
             let r = j as usize * h0..(j as usize + 1) * h0;
             update(
                 &mut net.w[0].as_mut_slice()[r.clone()],
-                &grads.w[0].as_slice()[r.clone()],
+                g,
                 &mut self.m.w[0].as_mut_slice()[r.clone()],
                 &mut self.v.w[0].as_mut_slice()[r],
             );
@@ -837,7 +895,15 @@ mod tests {
                 let mut minus = net.clone();
                 minus.w[l].as_mut_slice()[i] -= h;
                 let numeric = (loss(&plus, &x, &c) - loss(&minus, &x, &c)) / (2.0 * h as f64);
-                let analytic = grads.w[l].as_slice()[i] as f64;
+                let analytic = if l == 0 {
+                    // Column i / h of the first layer, stored compactly.
+                    let h = net.w[0].nrows();
+                    grads
+                        .first_layer_column(i / h)
+                        .map_or(0.0, |col| col[i % h]) as f64
+                } else {
+                    grads.w[l].as_slice()[i] as f64
+                };
                 assert!(
                     (numeric - analytic).abs() < 2e-3 + 2e-2 * numeric.abs(),
                     "w[{l}][{i}]: {numeric} vs {analytic}"
