@@ -30,7 +30,9 @@ pub struct NavigatorConfig {
     /// default rate: a mover at 0.8 m/s has left a 1 m cell by then.
     pub memory_s: f32,
     /// Marked cells count as occupied for this many steps of the plan (their object's motion
-    /// unknown); a track's cells are predicted instead.
+    /// unknown); a track's cells are predicted instead. Default 3, with `stop_distance` 0.7:
+    /// on the tuning seeds 1001-1100 and 2001-2100 of the four bundled dynamic worlds, 792 of
+    /// 800 drives succeeded against 786 with 2 and 0.5 (docs/results/navigator-tuning/).
     pub marked_steps: usize,
     /// A return is dynamic when it is this much shorter than the static map predicts, m; three
     /// noise standard deviations are added to it.
@@ -49,7 +51,8 @@ pub struct NavigatorConfig {
     /// The plan is also repaired this often, s, so it returns to the shortest way once the
     /// movers have gone.
     pub replan_every_s: f32,
-    /// Stop while a dynamic return lies ahead this close to the rover's edge, m.
+    /// Stop while a dynamic return lies ahead this close to the rover's edge, m (default 0.7,
+    /// chosen with `marked_steps`).
     pub stop_distance: f32,
     /// Slow down while a dynamic return lies ahead this close to the rover's edge, m.
     pub slow_distance: f32,
@@ -98,14 +101,14 @@ impl Default for NavigatorConfig {
     fn default() -> Self {
         Self {
             memory_s: 1.0,
-            marked_steps: 2,
+            marked_steps: 3,
             dynamic_tolerance: 0.15,
             cluster_gap: 0.6,
             horizon_steps: 16,
             move_time_factor: 1.2,
             time_slack_steps: 1.5,
             replan_every_s: 2.0,
-            stop_distance: 0.5,
+            stop_distance: 0.7,
             slow_distance: 1.5,
             slow_factor: 0.5,
             ahead_half_angle: 0.8,
