@@ -122,8 +122,8 @@ pub struct LearnerConfig {
     /// to a 58-move A* path (so `simple` and `complex` train as before; with 0.99 everywhere
     /// training settled later and one seed in five per world collapsed into a loop), and
     /// exp(-3 / L) beyond it (0.974 at 114 moves, 0.983 at 177). On the four long tuning
-    /// worlds (114-177 moves) 0.95 gave 0 of 12 optimal runs and this rule 8 of 12
-    /// (docs/tuning.md).
+    /// worlds (114-177 moves) 0.95 gave IDDQN 0 of 12 optimal runs and this rule 7 of 12
+    /// (DDQN 9 of 12; docs/tuning.md).
     pub gamma: f32,
     /// Adam step size at the first episode. Default 3e-3: with 1e-3 the complex world
     /// was solved in 3 of 4 seeds, with 3e-3 in 4 of 4.

@@ -633,15 +633,11 @@ impl Gradients {
     /// Zero gradients for a network (no first-layer column touched yet).
     pub fn zeros_like(net: &Mlp) -> Gradients {
         let inputs = net.sizes[0];
-        let mut w: Vec<DMatrix<f32>> = net
-            .w
-            .iter()
-            .map(|w| DMatrix::zeros(w.nrows(), w.ncols()))
-            .collect();
+        let Moments { mut w, b } = Moments::zeros_like(net);
         w[0] = DMatrix::zeros(net.sizes[1], 0);
         Gradients {
             w,
-            b: net.b.iter().map(|b| DVector::zeros(b.len())).collect(),
+            b,
             touched: Vec::new(),
             slot: vec![0; inputs],
             stamp: vec![0; inputs],
