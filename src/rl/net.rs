@@ -665,7 +665,12 @@ impl Gradients {
 
     /// The touched first-layer columns, side by side.
     fn first_touched(&self) -> &[f32] {
-        &self.w[0].as_slice()[..self.touched.len() * self.w[0].nrows()]
+        &self.w[0].as_slice()[..self.first_touched_len()]
+    }
+
+    /// Floats of the touched first-layer columns.
+    fn first_touched_len(&self) -> usize {
+        self.touched.len() * self.w[0].nrows()
     }
 
     /// Global L2 norm over all parameters (sums of squares in eight lanes, as [`dot`]).
@@ -684,7 +689,7 @@ impl Gradients {
 
     /// Scales every gradient in place.
     pub fn scale(&mut self, k: f32) {
-        let n = self.touched.len() * self.w[0].nrows();
+        let n = self.first_touched_len();
         self.w[0].as_mut_slice()[..n]
             .iter_mut()
             .for_each(|v| *v *= k);

@@ -124,7 +124,7 @@ pub struct Batch {
     pub weight: Vec<f32>,
     /// (pool, slot) of each row: pool 0 is the main store, 1 the near-obstacle pool.
     pub source: Vec<(u8, usize)>,
-    /// Prioritized sampling's masses and the leaves they land on.
+    /// Prioritized sampling's masses and the leaves they land on (within the filled slots).
     masses: Vec<f64>,
     leaves: Vec<usize>,
 }
@@ -257,11 +257,12 @@ impl Replay {
                     *mass = rng.random_range(lo..hi);
                 }
                 tree.find_each(&batch.masses, &mut batch.leaves);
-                for &leaf in &batch.leaves {
-                    store.prefetch(leaf.min(store.len() - 1));
+                for leaf in &mut batch.leaves {
+                    *leaf = (*leaf).min(store.len() - 1);
+                    store.prefetch(*leaf);
                 }
                 for b in 0..size {
-                    let slot = batch.leaves[b].min(store.len() - 1);
+                    let slot = batch.leaves[b];
                     store.copy_into(slot, batch, b);
                     let p = tree.get(slot) / total;
                     let w = (n * p).powf(-(*beta as f64));
