@@ -61,14 +61,6 @@ impl SparseBatch {
         self.len[b] = n as u16;
     }
 
-    /// Prefetches the first cache lines of sample `b` ([`prefetch`]).
-    #[inline(always)]
-    pub(crate) fn prefetch_sample(&self, b: usize) {
-        prefetch(&self.idx[b * self.nnz]);
-        prefetch(&self.val[b * self.nnz]);
-        prefetch(&self.len[b]);
-    }
-
     /// Copies sample `from_b` of `other` into sample `b`.
     pub fn copy_sample(&mut self, b: usize, other: &SparseBatch, from_b: usize) {
         let n = other.len[from_b] as usize;
@@ -91,9 +83,14 @@ impl SparseBatch {
 pub struct Mlp {
     sizes: Vec<usize>,
     /// Weight matrices, `sizes[l+1] x sizes[l]`.
-    pub w: Vec<DMatrix<f32>>,
+    w: Vec<DMatrix<f32>>,
     /// Bias vectors, `sizes[l+1]`.
-    pub b: Vec<DVector<f32>>,
+    b: Vec<DVector<f32>>,
+    /// Per layer, a small layer's weights transposed (`in x out`, each output's row
+    /// contiguous, as the small-layer kernels read them), kept equal to `w` by every method
+    /// that writes it: transposing at each forward pass cost 9% of the forward's samples (three
+    /// forwards per environment step, 512 scattered stores each). Empty for other layers.
+    small_t: Vec<DMatrix<f32>>,
 }
 
 impl Mlp {
@@ -120,19 +117,37 @@ impl Mlp {
             }));
             b.push(DVector::zeros(fan_out));
         }
-        Mlp {
-            sizes: sizes.to_vec(),
-            w,
-            b,
-        }
+        Mlp::from_parts(sizes, w, b)
     }
 
     /// A network from given parameters (as loaded from a file); shapes must match `sizes`.
     pub fn from_parts(sizes: &[usize], w: Vec<DMatrix<f32>>, b: Vec<DVector<f32>>) -> Mlp {
-        Mlp {
+        let mut net = Mlp {
             sizes: sizes.to_vec(),
+            small_t: (0..w.len()).map(|l| small_transposed(sizes, l)).collect(),
             w,
             b,
+        };
+        net.weights_changed();
+        net
+    }
+
+    /// Weight matrices, `sizes[l+1] x sizes[l]`.
+    pub fn weights(&self) -> &[DMatrix<f32>] {
+        &self.w
+    }
+
+    /// Bias vectors, `sizes[l+1]`.
+    pub fn biases(&self) -> &[DVector<f32>] {
+        &self.b
+    }
+
+    /// Brings `small_t` up to date after `w` was written.
+    fn weights_changed(&mut self) {
+        for (w, t) in self.w.iter().zip(self.small_t.iter_mut()) {
+            if !t.is_empty() {
+                transpose_into(w, t);
+            }
         }
     }
 
@@ -152,6 +167,9 @@ impl Mlp {
             dst.as_mut_slice().copy_from_slice(src.as_slice());
         }
         for (dst, src) in self.b.iter_mut().zip(&other.b) {
+            dst.as_mut_slice().copy_from_slice(src.as_slice());
+        }
+        for (dst, src) in self.small_t.iter_mut().zip(&other.small_t) {
             dst.as_mut_slice().copy_from_slice(src.as_slice());
         }
     }
@@ -176,31 +194,33 @@ impl Mlp {
 
     #[inline(always)]
     fn forward_portable(&self, x: &SparseBatch, act: &mut Activations) {
-        let batch = x.rows();
-        debug_assert_eq!(act.z[0].ncols(), batch);
-        let h0 = self.sizes[1];
-        let w0 = self.w[0].as_slice();
-        let b0 = self.b[0].as_slice();
-        let z0 = act.z[0].as_mut_slice();
-        for s in 0..batch {
-            let col = &mut z0[s * h0..(s + 1) * h0];
-            let base = s * x.nnz;
-            let len = x.len[s] as usize;
-            // The bias and the first non-zero in one pass (the whole of a one-hot input).
-            if len == 0 {
-                col.copy_from_slice(b0);
-            } else {
-                let (j, v) = (x.idx[base] as usize, x.val[base]);
-                for ((c, b), w) in col.iter_mut().zip(b0).zip(&w0[j * h0..(j + 1) * h0]) {
-                    *c = b + v * w;
-                }
+        debug_assert_eq!(act.z[0].ncols(), x.rows());
+        // One hidden layer and a small output layer (every one-hot network of the paper's
+        // planners): each sample's hidden column goes straight on to the output layer while
+        // it is in L1, instead of the batch's 32 KB of hidden values being written, read back
+        // for the ReLU and read again for the output layer. The same operations in the same
+        // order as the layer-by-layer loop below, so the same bits.
+        if self.layers() == 2 {
+            match self.sizes[2] {
+                1 => return self.one_hidden_forward::<1>(x, act),
+                2 => return self.one_hidden_forward::<2>(x, act),
+                3 => return self.one_hidden_forward::<3>(x, act),
+                4 => return self.one_hidden_forward::<4>(x, act),
+                5 => return self.one_hidden_forward::<5>(x, act),
+                6 => return self.one_hidden_forward::<6>(x, act),
+                7 => return self.one_hidden_forward::<7>(x, act),
+                8 => return self.one_hidden_forward::<8>(x, act),
+                _ => {}
             }
-            for k in 1..len {
-                let (j, v) = (x.idx[base + k] as usize, x.val[base + k]);
-                for (c, w) in col.iter_mut().zip(&w0[j * h0..(j + 1) * h0]) {
-                    *c += v * w;
-                }
-            }
+        }
+        self.layer_by_layer_forward(x, act)
+    }
+
+    /// The forward pass of any network, one layer of the whole batch at a time.
+    #[inline(always)]
+    fn layer_by_layer_forward(&self, x: &SparseBatch, act: &mut Activations) {
+        for s in 0..x.rows() {
+            self.first_layer_sample(x, s, act.z[0].as_mut_slice());
         }
         for l in 1..self.layers() {
             let (before, after) = act.z.split_at_mut(l);
@@ -214,11 +234,62 @@ impl Mlp {
             }
             dense_forward(
                 &self.w[l],
-                &mut act.wt[l],
+                &self.small_t[l],
                 &self.b[l],
                 a_prev,
                 &mut after[0],
             );
+        }
+    }
+
+    /// The forward pass of a network with one hidden layer and `OUT` outputs, sample by
+    /// sample (see `forward_portable`).
+    #[inline(always)]
+    fn one_hidden_forward<const OUT: usize>(&self, x: &SparseBatch, act: &mut Activations) {
+        let h0 = self.sizes[1];
+        let (z, a, wt) = (&mut act.z, &mut act.a[0], &self.small_t[1]);
+        let (z0, z1) = z.split_at_mut(1);
+        let (z0, z1, a0) = (z0[0].as_mut_slice(), z1[0].as_mut_slice(), a.as_mut_slice());
+        let w0 = self.w[0].as_slice();
+        for s in 0..x.rows() {
+            if s + 1 < x.rows() && x.len[s + 1] > 0 {
+                let j = x.idx[(s + 1) * x.nnz] as usize;
+                for line in w0[j * h0..(j + 1) * h0].chunks(16) {
+                    prefetch(&line[0]);
+                }
+            }
+            self.first_layer_sample(x, s, z0);
+            let (z_s, a_s) = (&z0[s * h0..(s + 1) * h0], &mut a0[s * h0..(s + 1) * h0]);
+            for (a, z) in a_s.iter_mut().zip(z_s) {
+                *a = z.max(0.0);
+            }
+            small_forward_sample::<OUT>(wt, &self.b[1], a_s, &mut z1[s * OUT..(s + 1) * OUT]);
+        }
+    }
+
+    /// Sample `s`'s first-layer pre-activations `b + W x` into its column of `z0`.
+    #[inline(always)]
+    fn first_layer_sample(&self, x: &SparseBatch, s: usize, z0: &mut [f32]) {
+        let h0 = self.sizes[1];
+        let w0 = self.w[0].as_slice();
+        let b0 = self.b[0].as_slice();
+        let col = &mut z0[s * h0..(s + 1) * h0];
+        let base = s * x.nnz;
+        let len = x.len[s] as usize;
+        // The bias and the first non-zero in one pass (the whole of a one-hot input).
+        if len == 0 {
+            col.copy_from_slice(b0);
+        } else {
+            let (j, v) = (x.idx[base] as usize, x.val[base]);
+            for ((c, b), w) in col.iter_mut().zip(b0).zip(&w0[j * h0..(j + 1) * h0]) {
+                *c = b + v * w;
+            }
+        }
+        for k in 1..len {
+            let (j, v) = (x.idx[base + k] as usize, x.val[base + k]);
+            for (c, w) in col.iter_mut().zip(&w0[j * h0..(j + 1) * h0]) {
+                *c += v * w;
+            }
         }
     }
 
@@ -267,7 +338,7 @@ impl Mlp {
             let (before, after) = act.dz.split_at_mut(l);
             dense_backward(
                 &self.w[l],
-                &act.wt[l],
+                &self.small_t[l],
                 &mut act.g_wt[l],
                 &act.a[l - 1],
                 &act.z[l - 1],
@@ -319,13 +390,13 @@ impl Mlp {
 const SMALL_LAYER_OUTPUTS: usize = 8;
 
 /// `z = w a + b` for one dense layer over a batch (`a` is `in x batch`, `z` is `out x batch`).
-/// A small layer is computed as dot products of `a`'s columns with the rows of `w`, copied
-/// once into the contiguous columns of `wt` (`in x out`): sgemm packs both operands on every
+/// A small layer is computed as dot products of `a`'s columns with the rows of `w`, kept
+/// transposed in the contiguous columns of `wt` (`in x out`): sgemm packs both operands on every
 /// call, which costs more than the 32k multiply-adds of a 128 x 4 layer at batch 64.
 #[inline(always)]
 fn dense_forward(
     w: &DMatrix<f32>,
-    wt: &mut DMatrix<f32>,
+    wt: &DMatrix<f32>,
     b: &DVector<f32>,
     a: &DMatrix<f32>,
     z: &mut DMatrix<f32>,
@@ -340,7 +411,6 @@ fn dense_forward(
         }
         return;
     }
-    transpose_into(w, wt);
     match out {
         1 => small_forward::<1>(wt, b, a, z),
         2 => small_forward::<2>(wt, b, a, z),
@@ -365,39 +435,50 @@ fn small_forward<const OUT: usize>(
     a: &DMatrix<f32>,
     z: &mut DMatrix<f32>,
 ) {
+    for (z_s, a_s) in z
+        .as_mut_slice()
+        .chunks_exact_mut(OUT)
+        .zip(a.as_slice().chunks_exact(wt.nrows()))
+    {
+        small_forward_sample::<OUT>(wt, b, a_s, z_s);
+    }
+}
+
+/// [`small_forward`] of one sample: `z_s = b + wt^T a_s`.
+#[inline(always)]
+fn small_forward_sample<const OUT: usize>(
+    wt: &DMatrix<f32>,
+    b: &DVector<f32>,
+    a_s: &[f32],
+    z_s: &mut [f32],
+) {
     const { assert!(OUT <= SMALL_LAYER_OUTPUTS) };
     let inputs = wt.nrows();
     let rows = wt.as_slice();
     let whole = inputs - inputs % LANES;
-    for (z_s, a_s) in z
-        .as_mut_slice()
-        .chunks_exact_mut(OUT)
-        .zip(a.as_slice().chunks_exact(inputs))
-    {
-        let mut lanes = [[0.0f32; LANES]; OUT];
-        let mut row_chunks: [_; OUT] =
-            std::array::from_fn(|o| rows[o * inputs..o * inputs + whole].chunks_exact(LANES));
-        for a8 in a_s[..whole].chunks_exact(LANES) {
-            let a8: &[f32; LANES] = a8.try_into().expect("a chunk of LANES");
-            for (acc, chunks) in lanes.iter_mut().zip(row_chunks.iter_mut()) {
-                let w8: &[f32; LANES] = chunks
-                    .next()
-                    .and_then(|c| c.try_into().ok())
-                    .expect("rows as long as the input");
-                for k in 0..LANES {
-                    acc[k] += w8[k] * a8[k];
-                }
+    let mut lanes = [[0.0f32; LANES]; OUT];
+    let mut row_chunks: [_; OUT] =
+        std::array::from_fn(|o| rows[o * inputs..o * inputs + whole].chunks_exact(LANES));
+    for a8 in a_s[..whole].chunks_exact(LANES) {
+        let a8: &[f32; LANES] = a8.try_into().expect("a chunk of LANES");
+        for (acc, chunks) in lanes.iter_mut().zip(row_chunks.iter_mut()) {
+            let w8: &[f32; LANES] = chunks
+                .next()
+                .and_then(|c| c.try_into().ok())
+                .expect("rows as long as the input");
+            for k in 0..LANES {
+                acc[k] += w8[k] * a8[k];
             }
         }
-        for (o, (z, b)) in z_s.iter_mut().zip(b.iter()).enumerate() {
-            let row = &rows[o * inputs..(o + 1) * inputs];
-            let tail: f32 = row[whole..]
-                .iter()
-                .zip(&a_s[whole..])
-                .map(|(w, a)| w * a)
-                .sum();
-            *z = b + (lanes[o].iter().sum::<f32>() + tail);
-        }
+    }
+    for (o, (z, b)) in z_s.iter_mut().zip(b.iter()).enumerate() {
+        let row = &rows[o * inputs..(o + 1) * inputs];
+        let tail: f32 = row[whole..]
+            .iter()
+            .zip(&a_s[whole..])
+            .map(|(w, a)| w * a)
+            .sum();
+        *z = b + (lanes[o].iter().sum::<f32>() + tail);
     }
 }
 
@@ -574,8 +655,7 @@ pub struct Activations {
     z: Vec<DMatrix<f32>>,
     a: Vec<DMatrix<f32>>,
     dz: Vec<DMatrix<f32>>,
-    /// Per layer, the transposed weights and weight gradient of a small layer (`in x out`).
-    wt: Vec<DMatrix<f32>>,
+    /// Per layer, the transposed weight gradient of a small layer (`in x out`).
     g_wt: Vec<DMatrix<f32>>,
 }
 
@@ -593,7 +673,6 @@ impl Activations {
             dz: (0..layers)
                 .map(|l| DMatrix::zeros(sizes[l + 1], batch))
                 .collect(),
-            wt: (0..layers).map(|l| small_transposed(sizes, l)).collect(),
             g_wt: (0..layers).map(|l| small_transposed(sizes, l)).collect(),
         }
     }
@@ -768,9 +847,12 @@ impl Adam {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU was just found to have AVX2.
-            return unsafe { self.step_avx2(net, grads) };
+            unsafe { self.step_avx2(net, grads) };
+            net.weights_changed();
+            return;
         }
-        self.step_portable(net, grads)
+        self.step_portable(net, grads);
+        net.weights_changed();
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -863,6 +945,8 @@ mod tests {
         // SMALL_LAYER_OUTPUTS (sgemm) between small ones.
         gradients_match_finite_differences_of(&[6, 5, 4, 3]);
         gradients_match_finite_differences_of(&[6, 12, 10, 3]);
+        // One hidden layer: the sample-by-sample forward pass.
+        gradients_match_finite_differences_of(&[6, 5, 3]);
     }
 
     fn gradients_match_finite_differences_of(sizes: &[usize]) {
@@ -893,8 +977,10 @@ mod tests {
             for i in 0..net.w[l].len() {
                 let mut plus = net.clone();
                 plus.w[l].as_mut_slice()[i] += h;
+                plus.weights_changed();
                 let mut minus = net.clone();
                 minus.w[l].as_mut_slice()[i] -= h;
+                minus.weights_changed();
                 let numeric = (loss(&plus, &x, &c) - loss(&minus, &x, &c)) / (2.0 * h as f64);
                 let analytic = if l == 0 {
                     // Column i / h of the first layer, stored compactly.
@@ -956,8 +1042,30 @@ mod tests {
             let (mut adam_a, mut adam_b) = (Adam::new(&net, 1e-2), Adam::new(&net, 1e-2));
             adam_a.step(&mut net_a, &grads_a);
             adam_b.step_portable(&mut net_b, &grads_b);
+            net_b.weights_changed();
             assert_eq!(net_a, net_b, "Adam, {sizes:?}");
         }
+    }
+
+    #[test]
+    fn the_sample_by_sample_forward_computes_the_layer_by_layer_bits() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6);
+        let sizes = [40, 36, 4];
+        let net = Mlp::new(&sizes, 0.5, &mut rng);
+        let mut x = SparseBatch::new(8, 3);
+        for s in 0..8 {
+            let mut dense = vec![0.0; 40];
+            for _ in 0..1 + s % 3 {
+                dense[rng.random_range(0..40)] = rng.random_range(-1.0..1.0);
+            }
+            x.set_dense(s, &dense);
+        }
+        let (mut fused, mut layered) = (Activations::new(&sizes, 8), Activations::new(&sizes, 8));
+        net.one_hidden_forward::<4>(&x, &mut fused);
+        net.layer_by_layer_forward(&x, &mut layered);
+        assert_eq!(fused.z, layered.z);
+        assert_eq!(fused.a, layered.a);
+        assert!(fused.z[1].iter().any(|&q| q != 0.0));
     }
 
     #[test]

@@ -166,14 +166,17 @@ impl Policy {
         let format = |e: serde_json::Error| PolicyError::Format(e.to_string());
         let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for l in 0..self.net.layers() {
-            let w = &self.net.w[l];
+            let w = &self.net.weights()[l];
             let row_major: Vec<u8> = (0..w.nrows())
                 .flat_map(|r| (0..w.ncols()).map(move |c| w[(r, c)]))
                 .flat_map(f32::to_le_bytes)
                 .collect();
             tensors.push((format!("w{l}"), vec![w.nrows(), w.ncols()], row_major));
-            let b: Vec<u8> = self.net.b[l].iter().flat_map(|v| v.to_le_bytes()).collect();
-            tensors.push((format!("b{l}"), vec![self.net.b[l].len()], b));
+            let b: Vec<u8> = self.net.biases()[l]
+                .iter()
+                .flat_map(|v| v.to_le_bytes())
+                .collect();
+            tensors.push((format!("b{l}"), vec![self.net.biases()[l].len()], b));
         }
         tensors.sort_by(|a, b| a.0.cmp(&b.0));
         let mut header = String::from("{\"__metadata__\":{");

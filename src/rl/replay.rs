@@ -9,26 +9,41 @@ use super::sum_tree::SumTree;
 
 /// A ring buffer of transitions. `discount` is the bootstrap factor already folded with the
 /// terminal flag: gamma^k for a k-step transition, 0 past a terminal step.
+///
+/// Each slot is one record of `stride` 32-byte blocks: reward, discount, action and the two
+/// states' lengths, then the state's and the next state's indices and values (`nnz` each).
+/// A one-hot transition is one block, so a minibatch of 64 scattered slots loads 64 cache
+/// lines instead of one per array (nine before: the copies were 9% of an IDDQN run's profile
+/// on `complex`, and the lines they pulled in pushed the first layer's columns out of L2).
 #[derive(Clone, Debug)]
 pub struct ReplayStore {
-    obs: SparseBatch,
-    next: SparseBatch,
-    action: Vec<u8>,
-    reward: Vec<f32>,
-    discount: Vec<f32>,
+    blocks: Vec<Block>,
+    /// Blocks per slot.
+    stride: usize,
+    /// Non-zeros per state.
+    nnz: usize,
+    capacity: usize,
     len: usize,
     head: usize,
 }
 
+/// Eight words, aligned so that a one-block record never straddles two cache lines.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+struct Block([u32; 8]);
+
+/// Words of a record before the two states: reward, discount, action, the lengths.
+const HEADER_WORDS: usize = 4;
+
 impl ReplayStore {
     /// An empty store of `capacity` transitions with up to `nnz` input non-zeros per state.
     pub fn new(capacity: usize, nnz: usize) -> ReplayStore {
+        let stride = (HEADER_WORDS + 4 * nnz).div_ceil(8);
         ReplayStore {
-            obs: SparseBatch::new(capacity, nnz),
-            next: SparseBatch::new(capacity, nnz),
-            action: vec![0; capacity],
-            reward: vec![0.0; capacity],
-            discount: vec![0.0; capacity],
+            blocks: vec![Block::default(); capacity * stride],
+            stride,
+            nnz,
+            capacity,
             len: 0,
             head: 0,
         }
@@ -46,45 +61,95 @@ impl ReplayStore {
 
     /// Capacity in transitions.
     pub fn capacity(&self) -> usize {
-        self.action.len()
+        self.capacity
+    }
+
+    fn record(&self, slot: usize) -> &[u32] {
+        let blocks = &self.blocks[slot * self.stride..(slot + 1) * self.stride];
+        // SAFETY: `Block` is `repr(C)` around `[u32; 8]` with no padding (32 bytes, aligned to
+        // 32), so `stride` blocks are `8 * stride` consecutive, initialised `u32`s.
+        unsafe { std::slice::from_raw_parts(blocks.as_ptr().cast::<u32>(), 8 * self.stride) }
+    }
+
+    fn record_mut(&mut self, slot: usize) -> &mut [u32] {
+        let stride = self.stride;
+        let blocks = &mut self.blocks[slot * stride..(slot + 1) * stride];
+        // SAFETY: as in `record`, and the borrow is unique.
+        unsafe { std::slice::from_raw_parts_mut(blocks.as_mut_ptr().cast::<u32>(), 8 * stride) }
     }
 
     /// Stores a transition (overwriting the oldest when full); returns its slot.
     pub fn push(&mut self, t: &TransitionIn) -> usize {
         let slot = self.head;
-        self.obs.copy_sample(slot, t.obs, t.obs_row);
-        self.next.copy_sample(slot, t.next, t.next_row);
-        self.action[slot] = t.action;
-        self.reward[slot] = t.reward;
-        self.discount[slot] = t.discount;
-        self.head = (self.head + 1) % self.capacity();
-        self.len = (self.len + 1).min(self.capacity());
+        let nnz = self.nnz;
+        let (obs_len, next_len) = (t.obs.len[t.obs_row], t.next.len[t.next_row]);
+        let r = self.record_mut(slot);
+        r[0] = t.reward.to_bits();
+        r[1] = t.discount.to_bits();
+        r[2] = t.action as u32;
+        r[3] = obs_len as u32 | (next_len as u32) << 16;
+        let states = &mut r[HEADER_WORDS..HEADER_WORDS + 4 * nnz];
+        let (obs, next) = states.split_at_mut(2 * nnz);
+        store_state(obs, t.obs, t.obs_row);
+        store_state(next, t.next, t.next_row);
+        self.head = (self.head + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
         slot
     }
 
     /// (action, reward, discount) of a slot.
     pub fn transition(&self, slot: usize) -> (u8, f32, f32) {
-        (self.action[slot], self.reward[slot], self.discount[slot])
+        let r = self.record(slot);
+        (r[2] as u8, f32::from_bits(r[0]), f32::from_bits(r[1]))
     }
 
-    /// Starts loading a slot's lines into the cache, so that copying a minibatch of slots
-    /// scattered over the store waits for memory once rather than once per slot: the copies
-    /// were 11% of a `dqn` run's profile on `complex` (nine arrays, a cache miss each).
+    /// Starts loading a slot's first line into the cache, so that copying a minibatch of
+    /// slots scattered over the store waits for memory once rather than once per slot.
     fn prefetch(&self, slot: usize) {
-        self.obs.prefetch_sample(slot);
-        self.next.prefetch_sample(slot);
-        crate::rl::net::prefetch(&self.action[slot]);
-        crate::rl::net::prefetch(&self.reward[slot]);
-        crate::rl::net::prefetch(&self.discount[slot]);
+        crate::rl::net::prefetch(&self.blocks[slot * self.stride]);
     }
 
     fn copy_into(&self, slot: usize, batch: &mut Batch, b: usize) {
-        batch.obs.copy_sample(b, &self.obs, slot);
-        batch.next.copy_sample(b, &self.next, slot);
-        batch.action[b] = self.action[slot];
-        batch.reward[b] = self.reward[slot];
-        batch.discount[b] = self.discount[slot];
+        let nnz = self.nnz;
+        let r = self.record(slot);
+        batch.reward[b] = f32::from_bits(r[0]);
+        batch.discount[b] = f32::from_bits(r[1]);
+        batch.action[b] = r[2] as u8;
+        let (obs_len, next_len) = ((r[3] & 0xffff) as usize, (r[3] >> 16) as usize);
+        let states = &r[HEADER_WORDS..HEADER_WORDS + 4 * nnz];
+        let (obs, next) = states.split_at(2 * nnz);
+        load_state(obs, obs_len, &mut batch.obs, b);
+        load_state(next, next_len, &mut batch.next, b);
     }
+}
+
+/// Writes row `row` of `from` as a record's state: `nnz` indices, then `nnz` value bits.
+#[inline(always)]
+fn store_state(words: &mut [u32], from: &SparseBatch, row: usize) {
+    let (n, base) = (from.len[row] as usize, row * from.nnz);
+    let (idx, val) = words.split_at_mut(words.len() / 2);
+    idx[..n].copy_from_slice(&from.idx[base..base + n]);
+    for (v, f) in val[..n].iter_mut().zip(&from.val[base..base + n]) {
+        *v = f.to_bits();
+    }
+}
+
+/// Reads a record's state of `n` non-zeros into sample `b` of `to`.
+#[inline(always)]
+fn load_state(words: &[u32], n: usize, to: &mut SparseBatch, b: usize) {
+    let (idx, val) = words.split_at(words.len() / 2);
+    let base = b * to.nnz;
+    if n == 1 {
+        // A one-hot state: two stores, not two calls of memcpy for one element each.
+        to.idx[base] = idx[0];
+        to.val[base] = f32::from_bits(val[0]);
+    } else {
+        to.idx[base..base + n].copy_from_slice(&idx[..n]);
+        for (t, v) in to.val[base..base + n].iter_mut().zip(&val[..n]) {
+            *t = f32::from_bits(*v);
+        }
+    }
+    to.len[b] = n as u16;
 }
 
 /// A transition to store; the states are rows of sparse batches.
@@ -422,7 +487,7 @@ mod tests {
             unreachable!()
         };
         assert_eq!((all.len(), near.len()), (6, 2));
-        assert_eq!(near.reward[..2], [0.0, 3.0]);
+        assert_eq!([near.transition(0).1, near.transition(1).1], [0.0, 3.0]);
         let mut batch = Batch::new(8, 1);
         replay.sample(&mut batch, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
         assert_eq!(
