@@ -40,7 +40,9 @@ impl ReplayStore {
     pub fn new(capacity: usize, nnz: usize) -> ReplayStore {
         let stride = (HEADER_WORDS + 4 * nnz).div_ceil(8);
         ReplayStore {
-            blocks: vec![Block::default(); capacity * stride],
+            // Reserved, not filled: the records are written as the ring first fills, so a
+            // large store (200,000 egocentric slots of 4 KB) costs memory only as it is used.
+            blocks: Vec::with_capacity(capacity * stride),
             stride,
             nnz,
             capacity,
@@ -83,6 +85,9 @@ impl ReplayStore {
         let slot = self.head;
         let nnz = self.nnz;
         let (obs_len, next_len) = (t.obs.len[t.obs_row], t.next.len[t.next_row]);
+        if self.blocks.len() < (slot + 1) * self.stride {
+            self.blocks.resize((slot + 1) * self.stride, Block::default());
+        }
         let r = self.record_mut(slot);
         r[0] = t.reward.to_bits();
         r[1] = t.discount.to_bits();
