@@ -31,9 +31,37 @@ pub enum ReplayKind {
         beta0: f32,
         /// Priority floor mu in p = |d| + mu.
         mu: f32,
+        /// Which error d sets a sampled transition's new priority (left out of a saved
+        /// config when it is `loss`, so configs written before the field read back the same).
+        #[serde(default, skip_serializing_if = "PriorityError::is_loss")]
+        priority: PriorityError,
     },
     /// ECMS-DDQN's two pools (near-obstacle transitions, and all).
     TwoPool,
+}
+
+/// Which error sets the priorities of prioritized replay. The presets use `Td` (one-world
+/// runs; world sets keep `Loss`, [`LearnerConfig::for_world_set`]). With Module B the two
+/// differ: the second-order error keeps a share (1 - alpha)(TQ2 - TQ1) of the change between
+/// the two target networks even where Q(s, a) has reached its target, while the TD error goes
+/// to zero there. IDDQN on the tuning worlds (docs/tuning.md, fifth round, seeds 1-3): 45 of
+/// 48 runs optimal and 48 reached with `Td`, 43 and 46 with `Loss`; on the four long tuning
+/// worlds 8 of 12 optimal against 7.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PriorityError {
+    /// The error the loss squares (with Module B, the second-order error). What a config
+    /// that does not name one means, as every config before the field had.
+    #[default]
+    Loss,
+    /// The one-step TD error TQ2 - Q(s, a) against the target network, whatever the loss.
+    Td,
+}
+
+impl PriorityError {
+    fn is_loss(&self) -> bool {
+        *self == PriorityError::Loss
+    }
 }
 
 /// The error the loss squares.
@@ -187,6 +215,7 @@ impl Default for LearnerConfig {
                 alpha: 0.6,
                 beta0: 0.4,
                 mu: 0.01,
+                priority: PriorityError::Td,
             },
             n_step: 1,
             loss: LossKind::SecondOrderTd {
@@ -265,6 +294,19 @@ impl LearnerConfig {
             max_episode_steps: 0,
             // No one path to take the discount from: the floor, as on the bundled worlds.
             gamma: GAMMA_MIN,
+            // The priorities the world-set defaults were measured with (the `Td` priority
+            // was chosen on single worlds and not measured on sets).
+            replay: match self.replay {
+                ReplayKind::Prioritized {
+                    alpha, beta0, mu, ..
+                } => ReplayKind::Prioritized {
+                    alpha,
+                    beta0,
+                    mu,
+                    priority: PriorityError::Loss,
+                },
+                other => other,
+            },
             ..self.clone()
         }
     }
@@ -416,7 +458,9 @@ impl LearnerConfig {
             return bad("output_init_scale", "must be a finite number >= 0");
         }
         match self.replay {
-            ReplayKind::Prioritized { alpha, beta0, mu } => {
+            ReplayKind::Prioritized {
+                alpha, beta0, mu, ..
+            } => {
                 unit("replay.alpha", alpha)?;
                 unit("replay.beta0", beta0)?;
                 positive("replay.mu", mu)?;

@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use rapier2d::na::DMatrix;
 use serde::{Deserialize, Serialize};
 
-use super::config::{ActionMask, LearnerConfig, LossKind, ReplayKind, TargetRule};
+use super::config::{ActionMask, LearnerConfig, LossKind, PriorityError, ReplayKind, TargetRule};
 use super::frozen::FrozenNet;
 use super::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
 use super::policy::{Policy, argmax, greedy_action};
@@ -131,7 +131,9 @@ impl Learner {
         let store = || ReplayStore::new(config.buffer_size, nnz);
         let replay = match config.replay {
             ReplayKind::Uniform => Replay::Uniform(store()),
-            ReplayKind::Prioritized { alpha, beta0, mu } => Replay::Prioritized {
+            ReplayKind::Prioritized {
+                alpha, beta0, mu, ..
+            } => Replay::Prioritized {
                 store: store(),
                 tree: SumTree::new(config.buffer_size),
                 alpha,
@@ -520,7 +522,13 @@ impl Learner {
             let (error, slope) = sample_error(cfg.loss, tq2, tq1, q_sa);
             loss += 0.5 * w * error * error;
             self.d_out[(a, i)] = w * error * slope / b as f32;
-            self.abs_errors[i] = error.abs();
+            self.abs_errors[i] = match cfg.replay {
+                ReplayKind::Prioritized {
+                    priority: PriorityError::Td,
+                    ..
+                } => (tq2 - q_sa).abs(),
+                _ => error.abs(),
+            };
         }
         self.online.backward(
             &self.batch.obs,

@@ -86,7 +86,8 @@ impl ReplayStore {
         let nnz = self.nnz;
         let (obs_len, next_len) = (t.obs.len[t.obs_row], t.next.len[t.next_row]);
         if self.blocks.len() < (slot + 1) * self.stride {
-            self.blocks.resize((slot + 1) * self.stride, Block::default());
+            self.blocks
+                .resize((slot + 1) * self.stride, Block::default());
         }
         let r = self.record_mut(slot);
         r[0] = t.reward.to_bits();
