@@ -238,6 +238,10 @@ fn json_value() -> impl Strategy<Value = String> {
         Just(r#"{"kind":"local-patch","k":4}"#.to_string()),
         Just(r#"{"kind":"second-order-td","alpha":2.0,"sign":-1.0}"#.to_string()),
         Just(r#"{"kind":"prioritized","alpha":0.6,"beta0":0.4,"mu":0.0}"#.to_string()),
+        Just(
+            r#"{"kind":"prioritized","alpha":0.6,"beta0":0.4,"mu":0.01,"priority":"x"}"#
+                .to_string()
+        ),
         "[a-z-]{0,12}",
         "\\PC{0,12}",
     ]

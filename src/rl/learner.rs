@@ -523,10 +523,9 @@ impl Learner {
             loss += 0.5 * w * error * error;
             self.d_out[(a, i)] = w * error * slope / b as f32;
             self.abs_errors[i] = match cfg.replay {
-                ReplayKind::Prioritized {
-                    priority: PriorityError::Td,
-                    ..
-                } => (tq2 - q_sa).abs(),
+                ReplayKind::Prioritized { priority, .. } => {
+                    priority_error(priority, error, tq2, q_sa)
+                }
                 _ => error.abs(),
             };
         }
@@ -605,6 +604,15 @@ pub(crate) fn sample_error(loss: LossKind, tq2: f32, tq1: Option<f32>, q_sa: f32
             -sign * alpha,
         ),
         _ => (tq2 - q_sa, -1.0),
+    }
+}
+
+/// The |error| that sets a sampled transition's new priority: the loss's own `error`, or the
+/// one-step TD error `tq2 - q_sa` ([`PriorityError`]).
+pub(crate) fn priority_error(priority: PriorityError, error: f32, tq2: f32, q_sa: f32) -> f32 {
+    match priority {
+        PriorityError::Loss => error.abs(),
+        PriorityError::Td => (tq2 - q_sa).abs(),
     }
 }
 
@@ -806,6 +814,45 @@ mod tests {
             0.0,
         );
         assert!((e - (0.5 * 1.0 - 0.5 * 1.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn priorities_come_from_the_td_error_on_one_world_and_the_loss_on_a_set() {
+        // Second-order error with the targets apart: it keeps (1 - alpha)(TQ2 - TQ1) when
+        // Q(s, a) has reached TQ2; the TD priority is then zero.
+        let loss = LossKind::SecondOrderTd {
+            alpha: 0.9,
+            sign: 1.0,
+        };
+        let (tq2, tq1, q_sa) = (1.0f32, 0.5, 1.0);
+        let (e, _) = sample_error(loss, tq2, Some(tq1), q_sa);
+        assert!((e - (0.1 * 0.5 + 0.9 * (0.5 - 1.0))).abs() < 1e-6);
+        assert_eq!(priority_error(PriorityError::Td, e, tq2, q_sa), 0.0);
+        assert_eq!(priority_error(PriorityError::Loss, e, tq2, q_sa), e.abs());
+        let priority = |c: &LearnerConfig| match c.replay {
+            ReplayKind::Prioritized { priority, .. } => Some(priority),
+            _ => None,
+        };
+        let iddqn = LearnerConfig::default();
+        assert_eq!(priority(&iddqn), Some(PriorityError::Td));
+        assert_eq!(priority(&iddqn.for_world_set()), Some(PriorityError::Loss));
+        // A saved replay without the field (every config before it) reads as `loss`.
+        let old: ReplayKind =
+            serde_json::from_str(r#"{"kind":"prioritized","alpha":0.6,"beta0":0.4,"mu":0.01}"#)
+                .unwrap();
+        assert!(matches!(
+            old,
+            ReplayKind::Prioritized {
+                priority: PriorityError::Loss,
+                ..
+            }
+        ));
+        assert!(
+            serde_json::from_str::<ReplayKind>(
+                r#"{"kind":"prioritized","alpha":0.6,"beta0":0.4,"mu":0.01,"priority":"both"}"#
+            )
+            .is_err()
+        );
     }
 
     #[test]
