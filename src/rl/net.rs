@@ -250,14 +250,7 @@ impl Mlp {
         let (z, a, wt) = (&mut act.z, &mut act.a[0], &self.small_t[1]);
         let (z0, z1) = z.split_at_mut(1);
         let (z0, z1, a0) = (z0[0].as_mut_slice(), z1[0].as_mut_slice(), a.as_mut_slice());
-        let w0 = self.w[0].as_slice();
         for s in 0..x.rows() {
-            if s + 1 < x.rows() && x.len[s + 1] > 0 {
-                let j = x.idx[(s + 1) * x.nnz] as usize;
-                for line in w0[j * h0..(j + 1) * h0].chunks(16) {
-                    prefetch(&line[0]);
-                }
-            }
             self.first_layer_sample(x, s, z0);
             let (z_s, a_s) = (&z0[s * h0..(s + 1) * h0], &mut a0[s * h0..(s + 1) * h0]);
             for (a, z) in a_s.iter_mut().zip(z_s) {
