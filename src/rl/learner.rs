@@ -503,6 +503,12 @@ impl Learner {
         let q = self.online.forward(&self.batch.obs, &mut self.act_train);
         self.d_out.as_mut_slice().fill(0.0);
         let mut loss = 0.0;
+        // Every replay but the prioritized one gets the loss's own |error| (two-pool replay
+        // tracks it per pool).
+        let priority = match cfg.replay {
+            ReplayKind::Prioritized { priority, .. } => priority,
+            _ => PriorityError::Loss,
+        };
         let column = |m: &DMatrix<f32>, i: usize| [m[(0, i)], m[(1, i)], m[(2, i)], m[(3, i)]];
         for i in 0..b {
             let (r, d, w) = (
@@ -522,12 +528,7 @@ impl Learner {
             let (error, slope) = sample_error(cfg.loss, tq2, tq1, q_sa);
             loss += 0.5 * w * error * error;
             self.d_out[(a, i)] = w * error * slope / b as f32;
-            self.abs_errors[i] = match cfg.replay {
-                ReplayKind::Prioritized { priority, .. } => {
-                    priority_error(priority, error, tq2, q_sa)
-                }
-                _ => error.abs(),
-            };
+            self.abs_errors[i] = priority_error(priority, error, tq2, q_sa);
         }
         self.online.backward(
             &self.batch.obs,
