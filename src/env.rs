@@ -184,6 +184,9 @@ pub struct GridEnv {
     agent: Cell,
     /// `visited[i] == episode` marks cell i visited in the current episode (O(1) reset).
     visited: Vec<u32>,
+    /// Times the agent has been on cell i after a step this episode, valid where `visited`
+    /// marks it (saturating).
+    visits: Vec<u8>,
     episode: u32,
     total_reward: f32,
     steps: u32,
@@ -207,6 +210,7 @@ impl GridEnv {
             max_steps: 0,
             rewards: preset.table(),
             visited: vec![0; cells],
+            visits: vec![0; cells],
             episode: 0,
             agent: start,
             total_reward: 0.0,
@@ -337,6 +341,7 @@ impl GridEnv {
         self.last_moves = [NO_MOVE; 2];
         let i = self.grid.index(self.start);
         self.visited[i] = self.episode;
+        self.visits[i] = 1;
         if let Some(movers) = &mut self.movers {
             movers.reset();
         }
@@ -352,6 +357,7 @@ impl GridEnv {
         self.agent = cell;
         let i = self.grid.index(cell);
         self.visited[i] = self.episode;
+        self.visits[i] = 1;
         self.agent
     }
 
@@ -362,7 +368,17 @@ impl GridEnv {
             self.last_moves = [action as u8, self.last_moves[0]];
         }
         self.agent = cell;
-        let i = self.grid.index(cell);
+        self.mark_visit(self.grid.index(cell));
+    }
+
+    /// Counts a visit of cell `i` this episode.
+    #[inline]
+    fn mark_visit(&mut self, i: usize) {
+        self.visits[i] = if self.visited[i] == self.episode {
+            self.visits[i].saturating_add(1)
+        } else {
+            1
+        };
         self.visited[i] = self.episode;
     }
 
@@ -408,8 +424,7 @@ impl GridEnv {
             }
         }
         self.agent = next;
-        let i = self.grid.index(next);
-        self.visited[i] = self.episode;
+        self.mark_visit(self.grid.index(next));
         let reward = self.rewards.reward(event);
         self.total_reward += reward;
         self.steps += 1;
@@ -435,6 +450,18 @@ impl GridEnv {
     #[inline]
     pub fn is_visited(&self, cell: Cell) -> bool {
         self.visited[self.grid.index(cell)] == self.episode
+    }
+
+    /// Times the agent has been on `cell` after a step this episode (the start counts once;
+    /// 0: not visited; at most 255).
+    #[inline]
+    pub fn visits(&self, cell: Cell) -> u8 {
+        let i = self.grid.index(cell);
+        if self.visited[i] == self.episode {
+            self.visits[i]
+        } else {
+            0
+        }
     }
 
     /// Whether `action` leads into a cell visited this episode (the tabu rule of TLS-DQN).
@@ -507,9 +534,10 @@ pub enum Encoding {
     WholeGrid,
     /// What the agent sees from where it stands, whatever the grid's size or its place on
     /// it: a k x k patch around it in three layers (blocked or off-grid; visited this
-    /// episode; the goal), the goal's direction as a unit vector, its straight-line distance
-    /// d as d / (d + k), whether the goal lies inside the patch, and the last two moves
-    /// one-hot (they let a greedy policy tell a step back from a step on): 3 k^2 + 12 inputs.
+    /// episode, as 0/1 or graded by `counts`; the goal), the goal's direction as a unit
+    /// vector, its straight-line distance d as d / (d + k), whether the goal lies inside the
+    /// patch, and the last two moves one-hot (they let a greedy policy tell a step back from a
+    /// step on): 3 k^2 + 12 inputs.
     /// A policy with this input plans on worlds it never saw.
     Egocentric {
         /// Patch side in cells (odd).
@@ -524,6 +552,14 @@ pub enum Encoding {
         /// inputs.
         #[serde(default, skip_serializing_if = "is_false")]
         movers: bool,
+        /// The visited layer counts up to this many visits (0: it marks visited cells 1):
+        /// min(visits, counts) / counts for a cell the agent has been on this episode (after
+        /// a step, a move into a wall included). A greedy policy that comes round again then
+        /// sees a different input, where with 0/1 marks the same surroundings and last moves
+        /// repeat: the loops where the plain input fails on unseen mazes
+        /// (docs/generalisation.md).
+        #[serde(default, skip_serializing_if = "is_zero_u8")]
+        counts: u8,
     },
     /// `Egocentric` plus the first move of a shortest path to the goal, one-hot (4 more
     /// inputs): an A*-guided policy, a different claim from an unguided one.
@@ -581,9 +617,9 @@ impl Encoding {
             Encoding::OneHot | Encoding::WholeGrid => cols * rows,
             Encoding::OneHotNeighbours => cols * rows + 8,
             Encoding::LocalPatch { k } => 2 * k * k + 4,
-            Encoding::Egocentric { k, coarse, movers } => {
-                3 * k * k + 12 + 2 * coarse * coarse + if movers { 2 * k * k } else { 0 }
-            }
+            Encoding::Egocentric {
+                k, coarse, movers, ..
+            } => 3 * k * k + 12 + 2 * coarse * coarse + if movers { 2 * k * k } else { 0 },
             Encoding::EgocentricGuided { k } => 3 * k * k + 16,
         }
     }
@@ -650,8 +686,13 @@ impl Encoding {
                 out[base + 2] = a.col as f32 * sx;
                 out[base + 3] = a.row as f32 * sy;
             }
-            Encoding::Egocentric { k, coarse, movers } => {
-                encode_egocentric(env, k, out);
+            Encoding::Egocentric {
+                k,
+                coarse,
+                movers,
+                counts,
+            } => {
+                encode_egocentric(env, k, counts, out);
                 let base = 3 * k * k + 12;
                 if coarse > 0 {
                     encode_coarse(env, k, coarse, &mut out[base..]);
@@ -662,7 +703,7 @@ impl Encoding {
                 }
             }
             Encoding::EgocentricGuided { k } => {
-                encode_egocentric(env, k, out);
+                encode_egocentric(env, k, 0, out);
                 if let Encoding::EgocentricGuided { .. } = self {
                     let base = 3 * k * k + 12;
                     out[base..base + 4].fill(0.0);
@@ -689,6 +730,10 @@ impl Encoding {
 }
 
 fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
+fn is_zero_u8(v: &u8) -> bool {
     *v == 0
 }
 
@@ -753,7 +798,7 @@ fn encode_coarse(env: &GridEnv, k: usize, coarse: usize, out: &mut [f32]) {
 }
 
 /// The first 3 k^2 + 12 inputs of [`Encoding::Egocentric`].
-fn encode_egocentric(env: &GridEnv, k: usize, out: &mut [f32]) {
+fn encode_egocentric(env: &GridEnv, k: usize, counts: u8, out: &mut [f32]) {
     let grid = env.grid();
     let (a, g) = (env.agent(), env.goal());
     let half = (k / 2) as i32;
@@ -764,12 +809,17 @@ fn encode_egocentric(env: &GridEnv, k: usize, out: &mut [f32]) {
             let (c, r) = (a.col as i32 + dc, a.row as i32 + dr);
             let (blocked, visited, goal) = if grid.contains(c, r) {
                 let cell = Cell::new(c as u16, r as u16);
-                (grid.is_blocked(cell), env.is_visited(cell), cell == g)
+                let visited = if counts > 0 {
+                    f32::from(env.visits(cell).min(counts)) / f32::from(counts)
+                } else {
+                    env.is_visited(cell) as u8 as f32
+                };
+                (grid.is_blocked(cell), visited, cell == g)
             } else {
-                (true, false, false)
+                (true, 0.0, false)
             };
             out[i] = blocked as u8 as f32;
-            out[layer + i] = visited as u8 as f32;
+            out[layer + i] = visited;
             out[2 * layer + i] = goal as u8 as f32;
             i += 1;
         }
@@ -1032,6 +1082,7 @@ mod tests {
                 k: 5,
                 coarse: 0,
                 movers: false,
+                counts: 0,
             },
             Encoding::EgocentricGuided { k: 5 },
         ] {
@@ -1077,6 +1128,60 @@ mod tests {
         assert_eq!(guided[87..91].iter().sum::<f32>(), 1.0);
     }
 
+    /// With `counts` 3 the visited layer grades the visits (a move into a wall counts as one on
+    /// the cell the agent stays on); without it every visited cell is 1.
+    #[test]
+    fn the_counted_visited_layer_grades_visits_up_to_three() {
+        let mut blocked = vec![false; 5 * 5];
+        blocked[2 * 5 + 3] = true;
+        let grid = OccupancyGrid::from_blocked(5, 5, 1.0, blocked);
+        let mut env = GridEnv::new(
+            grid,
+            Cell::new(2, 2),
+            Cell::new(4, 4),
+            RewardPreset::Shortest,
+        );
+        let encoding = |counts: u8| Encoding::Egocentric {
+            k: 3,
+            coarse: 0,
+            movers: false,
+            counts,
+        };
+        let visited_layer = |env: &GridEnv, counts: u8| {
+            let mut out = vec![0.0; encoding(counts).dim(5, 5)];
+            encoding(counts).encode(env, &mut out);
+            out[9..18].to_vec()
+        };
+        // Patch index: (row + 1) * 3 + (col + 1) around the agent; Up is a row up.
+        let (centre, above) = (4, 7);
+        env.step(Action::Up);
+        env.step(Action::Down);
+        assert_eq!(env.visits(Cell::new(2, 2)), 2);
+        let graded = visited_layer(&env, 3);
+        assert_eq!((graded[centre], graded[above]), (2.0 / 3.0, 1.0 / 3.0));
+        let plain = visited_layer(&env, 0);
+        assert_eq!((plain[centre], plain[above]), (1.0, 1.0));
+        env.step(Action::Right); // into the rock at (3, 2): stays, a third time on (2, 2)
+        env.step(Action::Right);
+        assert_eq!(env.visits(Cell::new(2, 2)), 4);
+        assert_eq!(visited_layer(&env, 3)[centre], 1.0, "capped at three");
+        assert_eq!(visited_layer(&env, 3)[3], 0.0, "(1, 2) never visited");
+        env.reset(None);
+        assert_eq!(
+            env.visits(Cell::new(2, 2)),
+            1,
+            "a new episode starts the counts again"
+        );
+        assert_eq!(env.visits(Cell::new(2, 3)), 0);
+        // Old policy files (no field) read as the 0/1 layer, and it is left out when false.
+        let old: Encoding = serde_json::from_str(r#"{"kind":"egocentric","k":3}"#).unwrap();
+        assert_eq!(old, encoding(0));
+        assert!(!serde_json::to_string(&old).unwrap().contains("counts"));
+        let new: Encoding =
+            serde_json::from_str(r#"{"kind":"egocentric","k":3,"counts":3}"#).unwrap();
+        assert_eq!(new, encoding(3));
+    }
+
     /// The coarse view: blocks of k x k cells around the agent, share blocked (off-grid counts)
     /// and share visited, left to right from the bottom row of blocks.
     #[test]
@@ -1098,6 +1203,7 @@ mod tests {
             k: 3,
             coarse: 3,
             movers: false,
+            counts: 0,
         };
         assert_eq!(encoding.dim(9, 9), 3 * 9 + 12 + 18);
         let mut out = vec![0.0; encoding.dim(9, 9)];
@@ -1185,6 +1291,7 @@ mod tests {
             k: 5,
             coarse: 0,
             movers: true,
+            counts: 0,
         };
         assert_eq!(encoding.dim(12, 3), 5 * 25 + 12);
         let mut out = vec![0.0; encoding.dim(12, 3)];
@@ -1208,6 +1315,7 @@ mod tests {
             k: 5,
             coarse: 0,
             movers: false,
+            counts: 0,
         };
         assert_eq!(plain.dim(12, 3), 3 * 25 + 12);
     }
