@@ -268,13 +268,18 @@ impl LearnerConfig {
     /// Hidden [64, 64] with a gradient step every 8 environment steps: on 500 mixed worlds,
     /// 12,000 episodes of it scored on held-out worlds as 4,000 of [128, 128] every 4 steps
     /// did, in the same time, at 16-19k instead of 4-5k environment steps/s
-    /// (docs/generalisation.md).
+    /// (docs/generalisation.md). The visited layer counts up to 4 visits: on 500 mixed worlds,
+    /// 12,000 episodes, seeds 1-2, judged on validation worlds (seeds 900,000-900,049, neither
+    /// training nor test), IDDQN / DDQN solved 65 / 70% of mazes and 82 / 73% of rooms
+    /// against 54 / 56% and 64 / 74% with 0/1 marks (seed 1), greedy policies no longer
+    /// circling where the surroundings repeat (docs/generalisation.md).
     pub fn for_world_set(&self) -> LearnerConfig {
         LearnerConfig {
             encoding: Encoding::Egocentric {
                 k: 9,
                 coarse: 0,
                 movers: false,
+                counts: 4,
             },
             hidden: vec![64, 64],
             episodes: 20_000,
