@@ -339,9 +339,7 @@ impl GridEnv {
         self.total_reward = 0.0;
         self.steps = 0;
         self.last_moves = [NO_MOVE; 2];
-        let i = self.grid.index(self.start);
-        self.visited[i] = self.episode;
-        self.visits[i] = 1;
+        self.mark_visit(self.grid.index(self.start));
         if let Some(movers) = &mut self.movers {
             movers.reset();
         }
@@ -355,9 +353,7 @@ impl GridEnv {
         let start = self.grid.index(self.start);
         self.visited[start] = 0;
         self.agent = cell;
-        let i = self.grid.index(cell);
-        self.visited[i] = self.episode;
-        self.visits[i] = 1;
+        self.mark_visit(self.grid.index(cell));
         self.agent
     }
 
@@ -371,7 +367,7 @@ impl GridEnv {
         self.mark_visit(self.grid.index(cell));
     }
 
-    /// Counts a visit of cell `i` this episode.
+    /// Counts a visit of cell `i` this episode (the first one marks it visited).
     #[inline]
     fn mark_visit(&mut self, i: usize) {
         self.visits[i] = if self.visited[i] == self.episode {
@@ -558,7 +554,7 @@ pub enum Encoding {
         /// sees a different input, where with 0/1 marks the same surroundings and last moves
         /// repeat: the loops where the plain input fails on unseen mazes
         /// (docs/generalisation.md).
-        #[serde(default, skip_serializing_if = "is_zero_u8")]
+        #[serde(default, skip_serializing_if = "is_zero")]
         counts: u8,
     },
     /// `Egocentric` plus the first move of a shortest path to the goal, one-hot (4 more
@@ -729,12 +725,8 @@ impl Encoding {
     }
 }
 
-fn is_zero(v: &usize) -> bool {
-    *v == 0
-}
-
-fn is_zero_u8(v: &u8) -> bool {
-    *v == 0
+fn is_zero<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 fn is_false(v: &bool) -> bool {
