@@ -492,7 +492,7 @@ impl Learner {
         let q_next_online = match cfg.target {
             TargetRule::Double => Some(
                 self.online
-                    .forward(&self.batch.next, &mut self.act_next_online),
+                    .forward_outputs(&self.batch.next, &mut self.act_next_online),
             ),
             TargetRule::Max => None,
         };

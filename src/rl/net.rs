@@ -176,24 +176,44 @@ impl Mlp {
 
     /// Forward pass of a batch; returns the outputs (`outputs x batch`).
     pub fn forward<'a>(&self, x: &SparseBatch, act: &'a mut Activations) -> &'a DMatrix<f32> {
+        self.forward_keeping(x, act, true)
+    }
+
+    /// [`Mlp::forward`] for a batch whose outputs alone are wanted (no backward pass follows):
+    /// a network with one hidden layer then reuses one hidden column for every sample, which
+    /// stays in L1, instead of writing the batch's hidden values. The same outputs, bit for bit.
+    pub fn forward_outputs<'a>(
+        &self,
+        x: &SparseBatch,
+        act: &'a mut Activations,
+    ) -> &'a DMatrix<f32> {
+        self.forward_keeping(x, act, false)
+    }
+
+    fn forward_keeping<'a>(
+        &self,
+        x: &SparseBatch,
+        act: &'a mut Activations,
+        keep: bool,
+    ) -> &'a DMatrix<f32> {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU was just found to have AVX2.
-            unsafe { self.forward_avx2(x, act) };
+            unsafe { self.forward_avx2(x, act, keep) };
             return &act.z[self.layers() - 1];
         }
-        self.forward_portable(x, act);
+        self.forward_portable(x, act, keep);
         &act.z[self.layers() - 1]
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn forward_avx2(&self, x: &SparseBatch, act: &mut Activations) {
-        self.forward_portable(x, act)
+    fn forward_avx2(&self, x: &SparseBatch, act: &mut Activations, keep: bool) {
+        self.forward_portable(x, act, keep)
     }
 
     #[inline(always)]
-    fn forward_portable(&self, x: &SparseBatch, act: &mut Activations) {
+    fn forward_portable(&self, x: &SparseBatch, act: &mut Activations, keep: bool) {
         debug_assert_eq!(act.z[0].ncols(), x.rows());
         // One hidden layer and a small output layer (every one-hot network of the paper's
         // planners): each sample's hidden column goes straight on to the output layer while
@@ -202,14 +222,14 @@ impl Mlp {
         // order as the layer-by-layer loop below, so the same bits.
         if self.layers() == 2 {
             match self.sizes[2] {
-                1 => return self.one_hidden_forward::<1>(x, act),
-                2 => return self.one_hidden_forward::<2>(x, act),
-                3 => return self.one_hidden_forward::<3>(x, act),
-                4 => return self.one_hidden_forward::<4>(x, act),
-                5 => return self.one_hidden_forward::<5>(x, act),
-                6 => return self.one_hidden_forward::<6>(x, act),
-                7 => return self.one_hidden_forward::<7>(x, act),
-                8 => return self.one_hidden_forward::<8>(x, act),
+                1 => return self.one_hidden_forward::<1>(x, act, keep),
+                2 => return self.one_hidden_forward::<2>(x, act, keep),
+                3 => return self.one_hidden_forward::<3>(x, act, keep),
+                4 => return self.one_hidden_forward::<4>(x, act, keep),
+                5 => return self.one_hidden_forward::<5>(x, act, keep),
+                6 => return self.one_hidden_forward::<6>(x, act, keep),
+                7 => return self.one_hidden_forward::<7>(x, act, keep),
+                8 => return self.one_hidden_forward::<8>(x, act, keep),
                 _ => {}
             }
         }
@@ -245,14 +265,21 @@ impl Mlp {
     /// The forward pass of a network with one hidden layer and `OUT` outputs, sample by
     /// sample (see `forward_portable`).
     #[inline(always)]
-    fn one_hidden_forward<const OUT: usize>(&self, x: &SparseBatch, act: &mut Activations) {
+    fn one_hidden_forward<const OUT: usize>(
+        &self,
+        x: &SparseBatch,
+        act: &mut Activations,
+        keep: bool,
+    ) {
         let h0 = self.sizes[1];
         let (z, a, wt) = (&mut act.z, &mut act.a[0], &self.small_t[1]);
         let (z0, z1) = z.split_at_mut(1);
         let (z0, z1, a0) = (z0[0].as_mut_slice(), z1[0].as_mut_slice(), a.as_mut_slice());
         for s in 0..x.rows() {
-            self.first_layer_sample(x, s, z0);
-            let (z_s, a_s) = (&z0[s * h0..(s + 1) * h0], &mut a0[s * h0..(s + 1) * h0]);
+            // Without `keep` every sample's hidden values go to the first column.
+            let c = if keep { s } else { 0 };
+            self.first_layer_sample_into(x, s, &mut z0[c * h0..(c + 1) * h0]);
+            let (z_s, a_s) = (&z0[c * h0..(c + 1) * h0], &mut a0[c * h0..(c + 1) * h0]);
             for (a, z) in a_s.iter_mut().zip(z_s) {
                 *a = z.max(0.0);
             }
@@ -264,9 +291,15 @@ impl Mlp {
     #[inline(always)]
     fn first_layer_sample(&self, x: &SparseBatch, s: usize, z0: &mut [f32]) {
         let h0 = self.sizes[1];
+        self.first_layer_sample_into(x, s, &mut z0[s * h0..(s + 1) * h0]);
+    }
+
+    /// Sample `s`'s first-layer pre-activations `b + W x` into `col`.
+    #[inline(always)]
+    fn first_layer_sample_into(&self, x: &SparseBatch, s: usize, col: &mut [f32]) {
+        let h0 = self.sizes[1];
         let w0 = self.w[0].as_slice();
         let b0 = self.b[0].as_slice();
-        let col = &mut z0[s * h0..(s + 1) * h0];
         let base = s * x.nnz;
         let len = x.len[s] as usize;
         // The bias and the first non-zero in one pass (the whole of a one-hot input).
@@ -1026,7 +1059,7 @@ mod tests {
             let (mut grads_a, mut grads_b) =
                 (Gradients::zeros_like(&net), Gradients::zeros_like(&net));
             let out_a = net.forward(&x, &mut act_a).clone();
-            net.forward_portable(&x, &mut act_b);
+            net.forward_portable(&x, &mut act_b, true);
             assert_eq!(out_a, act_b.z[1], "forward, {sizes:?}");
             net.backward(&x, &mut act_a, &d_out, &mut grads_a);
             net.backward_portable(&x, &mut act_b, &d_out, &mut grads_b);
@@ -1054,11 +1087,14 @@ mod tests {
             x.set_dense(s, &dense);
         }
         let (mut fused, mut layered) = (Activations::new(&sizes, 8), Activations::new(&sizes, 8));
-        net.one_hidden_forward::<4>(&x, &mut fused);
+        net.one_hidden_forward::<4>(&x, &mut fused, true);
         net.layer_by_layer_forward(&x, &mut layered);
         assert_eq!(fused.z, layered.z);
         assert_eq!(fused.a, layered.a);
         assert!(fused.z[1].iter().any(|&q| q != 0.0));
+        // Outputs only (one hidden column reused): the same outputs.
+        let mut outputs_only = Activations::new(&sizes, 8);
+        assert_eq!(net.forward_outputs(&x, &mut outputs_only), &layered.z[1]);
     }
 
     #[test]
