@@ -59,7 +59,7 @@ impl FrozenNet {
     pub fn outputs(&mut self, x: &SparseBatch) -> &DMatrix<f32> {
         let all_unit = (0..x.rows()).all(|s| x.len[s] == 1 && x.val[s * x.nnz] == 1.0);
         if !all_unit {
-            return self.net.forward(x, &mut self.act_batch);
+            return self.net.forward_outputs(x, &mut self.act_batch);
         }
         let outputs = self.out.nrows();
         for s in 0..x.rows() {
@@ -69,7 +69,7 @@ impl FrozenNet {
                 self.one.idx[0] = j as u32;
                 self.one.val[0] = 1.0;
                 self.one.len[0] = 1;
-                let q = self.net.forward(&self.one, &mut self.act_one);
+                let q = self.net.forward_outputs(&self.one, &mut self.act_one);
                 self.remembered[slot.clone()].copy_from_slice(q.as_slice());
                 self.known[j] = true;
             }
