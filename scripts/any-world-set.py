@@ -44,6 +44,7 @@ Usage (from the repository root):
 
     python3 scripts/any-world-set.py                      # write the 24 worlds
     python3 scripts/any-world-set.py --long               # ... and the 4 long tuning worlds
+    python3 scripts/any-world-set.py --fresh              # ... and the 24 fresh report worlds
     python3 scripts/any-world-set.py --check BIN          # ... then run `BIN grid --world F --json`
                                                           #     on each file, compare with the model
                                                           #     and print a table
@@ -888,11 +889,29 @@ LONG_FAMILIES = [
 ]
 
 
+# Two fresh variants "d" and "e" of every family, added on 2026-12-21 after the last tuning
+# round and before any run on them, so that the defaults are judged once more on worlds that
+# nobody has seen a result of (the report set had by then been run after each of five tuning
+# rounds). "d" takes the grid, cell and builder arguments of the family's report variant and
+# "e" those of its tuning variant, each with its own seed (worlds/any-world/report-fresh/,
+# written with --fresh).
+FRESH_VARIANTS = "de"
+
+
+def fresh_source(family_number, variant):
+    """The variant ('a' or 'b') whose grid and builder arguments a fresh variant copies."""
+    report_variant = "b" if family_number % 2 == 1 else "a"
+    tune_variant = "a" if report_variant == "b" else "b"
+    return report_variant if variant == "d" else tune_variant
+
+
 def split_of(family_number, variant):
     """The fixed split: odd families send 'a' to tune, even families send 'b' to tune; every
-    'c' is a long tuning world."""
+    'c' is a long tuning world, every 'd' and 'e' a fresh report world."""
     if variant == "c":
         return "tune-long"
+    if variant in FRESH_VARIANTS:
+        return "report-fresh"
     a_to_tune = family_number % 2 == 1
     return "tune" if (variant == "a") == a_to_tune else "report"
 
@@ -900,9 +919,11 @@ def split_of(family_number, variant):
 def generate_world(number, family, seed, dims, builder, args, variant):
     cols, rows, cell = dims
     name = "%s-%s" % (family, variant)
-    world_seed = seed * 10 + "abc".index(variant) + 1
-    if builder is None:  # rings: nested rings (a) or a spiral (b)
-        builder = build_rings if variant == "a" else build_spiral
+    world_seed = seed * 10 + "abcde".index(variant) + 1
+    if builder is None:  # rings: nested rings (a, and the fresh d and e) or a spiral (b, c)
+        # A spiral's only freedom is its mirror image, so a fresh one would be a tuning
+        # world's twin: the fresh variants are nested rings on either grid.
+        builder = build_rings if variant in "a" + FRESH_VARIANTS else build_spiral
     for attempt in range(MAX_ATTEMPTS):
         rng = random.Random(world_seed * 1000 + attempt)
         w = World(name, cols, rows, cell, (1, 1), (cols - 2, rows - 2), small_rover=cell <= 0.5)
@@ -928,6 +949,8 @@ def main():
     ap.add_argument("--readme", action="store_true", help="with --check: write README.md with the table")
     ap.add_argument("--long", action="store_true",
                     help="also write the long tuning worlds (variant c) to tune-long/")
+    ap.add_argument("--fresh", action="store_true",
+                    help="also write the fresh report worlds (variants d and e) to report-fresh/")
     a = ap.parse_args()
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     out = a.out or os.path.join(root, "worlds", "any-world")
@@ -942,6 +965,12 @@ def main():
     if a.long:
         worlds += [(number, family, seed, builder, "c", dims, args)
                    for number, family, seed, dims, builder, args in LONG_FAMILIES]
+    if a.fresh:
+        for number, family, seed, dims_list, builder, args_list in FAMILIES:
+            for variant in FRESH_VARIANTS:
+                source = "ab".index(fresh_source(number, variant))
+                worlds.append((number, family, seed, builder, variant, dims_list[source],
+                               args_list[source]))
     for number, family, seed, builder, variant, dims, args in worlds:
         w, L = generate_world(number, family, seed, dims, builder, args, variant)
         split = split_of(number, variant)
@@ -980,7 +1009,7 @@ def main():
 
 
 def write_readme(out, table):
-    text = """# any-world: 24 generated worlds, and 4 long ones for tuning
+    text = """# any-world: 24 generated worlds, 4 long ones for tuning and 24 fresh ones for reporting
 
 Twelve families of worlds (rocks, orchard, maze, rooms, U-traps, serpentine, corridor,
 open field, dense clutter, slalom, a non-square mixed field, rings/spiral), two variants
@@ -999,6 +1028,13 @@ the spiral, in `tune-long/`, with A* paths of 114 to 177 moves, longer than any 
 of the split. Added after the report set had been run, to tune for long paths without
 looking at the report set's; they are never reported on.
 
+**Fresh report worlds** (`--fresh`): two more variants of every family, `d` on the grid of the
+family's report variant and `e` on that of its tuning variant, each from its own seed (the
+rings family's are nested rings on both grids: a spiral's only freedom is its mirror image),
+in `report-fresh/`. Added on 2026-12-21, after the last tuning round and before any run on
+them: the report set had by then been run after each of five rounds, so these 24 are a second
+held-out sample that no choice of the defaults has seen.
+
 Worlds on 0.5 m cells use a smaller rover (`radius: 0.2, margin: 0.05`), so obstacles are
 not grown (g = 0) and 2-cell corridors stay open; the others use the default rover.
 
@@ -1007,7 +1043,7 @@ cell; A* length is 4-connected moves from the start cell to the goal cell):
 
 """
     text += "\n".join(table) + "\n\n"
-    text += "Regenerate and check: `python3 scripts/any-world-set.py --long --check BIN --readme`.\n"
+    text += "Regenerate and check: `python3 scripts/any-world-set.py --long --fresh --check BIN --readme`.\n"
     with open(os.path.join(out, "README.md"), "w", newline="\n") as f:
         f.write(text)
 
