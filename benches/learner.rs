@@ -3,6 +3,9 @@
 //! the same for the world-set defaults (egocentric 9 x 9 input, [64, 64], a gradient step
 //! every 8 environment steps), plus 20,000 environment steps on 20 generated worlds (learning
 //! from step 2,000 on, as in a real run; criterion's time / 20,000 is the cost per step).
+//! `adam_step_one_hot_batch64` times Adam alone on what one gradient step of the one-hot
+//! network touches (64 first-layer columns, the output layer and the biases): the part of a
+//! step whose square roots and divisions no reordering removes.
 use std::hint::black_box;
 use std::ops::ControlFlow;
 
@@ -27,6 +30,30 @@ fn gradient_step(c: &mut Criterion) {
     let (mut learner, _) = warmed_learner();
     c.bench_function("gradient_step_batch64", |b| {
         b.iter(|| black_box(learner.gradient_step()))
+    });
+}
+
+fn adam_step(c: &mut Criterion) {
+    use rover_sim::rl::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
+    use rand::SeedableRng;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    let mut net = Mlp::new(&[900, 128, 4], 0.1, &mut rng);
+    // 64 distinct cells, as a batch of one-hot states mostly is.
+    let mut x = SparseBatch::new(64, 1);
+    let mut dense = vec![0.0f32; 900];
+    for s in 0..64 {
+        dense.fill(0.0);
+        dense[s * 13] = 1.0;
+        x.set_dense(s, &dense);
+    }
+    let mut act = Activations::new(net.sizes(), 64);
+    net.forward(&x, &mut act);
+    let d_out = rapier2d::na::DMatrix::from_fn(4, 64, |o, s| ((o + s) % 5) as f32 * 1e-3);
+    let mut grads = Gradients::zeros_like(&net);
+    net.backward(&x, &mut act, &d_out, &mut grads);
+    let mut adam = Adam::new(&net, 1e-6);
+    c.bench_function("adam_step_one_hot_batch64", |b| {
+        b.iter(|| adam.step(black_box(&mut net), black_box(&grads)))
     });
 }
 
@@ -117,6 +144,7 @@ fn world_set_training(c: &mut Criterion) {
 criterion_group!(
     hot_paths,
     gradient_step,
+    adam_step,
     action_selection,
     world_set_hot_paths
 );
