@@ -34,8 +34,8 @@ fn gradient_step(c: &mut Criterion) {
 }
 
 fn adam_step(c: &mut Criterion) {
-    use rover_sim::rl::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
     use rand::SeedableRng;
+    use rover_sim::rl::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let mut net = Mlp::new(&[900, 128, 4], 0.1, &mut rng);
     // 64 distinct cells, as a batch of one-hot states mostly is.
