@@ -900,8 +900,8 @@ FRESH_VARIANTS = "de"
 
 def fresh_source(family_number, variant):
     """The variant ('a' or 'b') whose grid and builder arguments a fresh variant copies."""
-    report_variant = "b" if family_number % 2 == 1 else "a"
-    tune_variant = "a" if report_variant == "b" else "b"
+    report_variant = next(v for v in "ab" if split_of(family_number, v) == "report")
+    tune_variant = "ab".replace(report_variant, "")
     return report_variant if variant == "d" else tune_variant
 
 
