@@ -6,7 +6,7 @@
 #
 #   scripts/any-world.sh [OUT] [-- EVAL FLAGS...]
 #
-# Environment: SET (report; `tune` runs the tuning set and the bundled worlds), SEEDS (3), ALGOS (iddqn,ddqn),
+# Environment: SET (report; `report-fresh` the 24 fresh report worlds; `tune` the tuning set and the bundled worlds), SEEDS (3), ALGOS (iddqn,ddqn),
 # JOBS (cores), ROVER_SIM (a built binary; default: cargo build --release). Flags after `--`
 # go to `rover-sim eval` (for example `--set stop_when_stable=0` while tuning).
 set -euo pipefail
