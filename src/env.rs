@@ -275,12 +275,17 @@ impl GridEnv {
     /// Adds the task's movers (none when its world has none), as `draw` chooses them: each
     /// move then steps them too, and meeting one ends the episode.
     pub fn with_task_movers(mut self, task: &Task, draw: MoverDraw) -> GridEnv {
+        self.set_task_movers(task, draw);
+        self
+    }
+
+    /// [`GridEnv::with_task_movers`] in place; the episode restarts.
+    pub fn set_task_movers(&mut self, task: &Task, draw: MoverDraw) {
         self.movers = task
             .movers_of
             .as_ref()
             .map(|world| GridMovers::new(world.clone(), &self.grid, draw));
         self.reset(None);
-        self
     }
 
     /// A copy for greedy evaluations during training: the same task, and with movers those
@@ -505,6 +510,38 @@ impl GridEnv {
     pub fn reward_floor(&self) -> f32 {
         self.reward_floor
     }
+}
+
+/// The return of walking `path` (a cell path from the task's start, each cell a 4-neighbour
+/// of the one before) under `preset`: what the environment pays for it, step by step.
+pub fn path_return(task: &Task, preset: RewardPreset, path: &[Cell]) -> f32 {
+    let mut env = GridEnv::for_task(task, preset);
+    path.windows(2)
+        .filter_map(|pair| Action::between(pair[0], pair[1]))
+        .map(|action| env.step(action).reward)
+        .sum()
+}
+
+/// A random free goal and a random free start that reaches it (at least one move away);
+/// `None` after eight goals from which no other cell is reachable.
+pub fn random_endpoints(env: &mut GridEnv, rng: &mut impl rand::Rng) -> Option<(Cell, Cell)> {
+    let cells = env.grid().cols() * env.grid().rows();
+    for _ in 0..8 {
+        let goal = env.grid().cell_of_index(rng.random_range(0..cells));
+        if env.grid().is_blocked(goal) {
+            continue;
+        }
+        env.set_endpoints(env.start(), goal);
+        let grid = env.grid();
+        let reachable: Vec<Cell> = (0..cells)
+            .map(|j| grid.cell_of_index(j))
+            .filter(|c| env.goal_distance(*c).is_some_and(|d| d > 0))
+            .collect();
+        if !reachable.is_empty() {
+            return Some((reachable[rng.random_range(0..reachable.len())], goal));
+        }
+    }
+    None
 }
 
 /// How the agent's situation becomes the network's input vector.

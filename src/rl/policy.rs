@@ -71,19 +71,26 @@ impl Policy {
 
     /// Q-values of the environment's current situation.
     pub fn q_values(&self, env: &GridEnv) -> [f32; 4] {
-        let (state, mut act) = self.state_of(env);
-        let q = self.net.forward(&state, &mut act);
-        [q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]]
-    }
-
-    fn state_of(&self, env: &GridEnv) -> (SparseBatch, Activations) {
         let grid = env.grid();
         let dim = self.config.encoding.dim(grid.cols(), grid.rows());
         let mut dense = vec![0.0; dim];
         self.config.encoding.encode(env, &mut dense);
-        let mut state = SparseBatch::new(1, dim);
-        state.set_dense(0, &dense);
-        (state, Activations::new(self.net.sizes(), 1))
+        self.q_values_of(&dense)
+    }
+
+    /// Q-values of an encoded input (its length must be the network's input size, which
+    /// [`Policy::input_size`] gives).
+    pub fn q_values_of(&self, input: &[f32]) -> [f32; 4] {
+        let mut state = SparseBatch::new(1, input.len());
+        state.set_dense(0, input);
+        let mut act = Activations::new(self.net.sizes(), 1);
+        let q = self.net.forward(&state, &mut act);
+        [q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]]
+    }
+
+    /// Length of the network's input.
+    pub fn input_size(&self) -> usize {
+        self.net.sizes()[0]
     }
 
     /// The greedy (epsilon = 0) rollout from the start: cells from start on, ending at the goal

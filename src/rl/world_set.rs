@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
-use crate::env::GridEnv;
+use crate::env::{GridEnv, random_endpoints};
 use crate::grid::{Cell, Task};
 
 /// A greedy rollout succeeds when it reaches the goal within this many times the A* moves
@@ -104,27 +104,6 @@ pub fn train_on_set(
         }
     }
     learner.outcome(records, started.elapsed().as_secs_f64(), stopped_early)
-}
-
-/// A random free goal and a random free start that reaches it (at least one move away).
-fn random_endpoints(env: &mut GridEnv, rng: &mut ChaCha8Rng) -> Option<(Cell, Cell)> {
-    let cells = env.grid().cols() * env.grid().rows();
-    for _ in 0..8 {
-        let goal = env.grid().cell_of_index(rng.random_range(0..cells));
-        if env.grid().is_blocked(goal) {
-            continue;
-        }
-        env.set_endpoints(env.start(), goal);
-        let grid = env.grid();
-        let reachable: Vec<Cell> = (0..cells)
-            .map(|j| grid.cell_of_index(j))
-            .filter(|c| env.goal_distance(*c).is_some_and(|d| d > 0))
-            .collect();
-        if !reachable.is_empty() {
-            return Some((reachable[rng.random_range(0..reachable.len())], goal));
-        }
-    }
-    None
 }
 
 /// How a greedy policy did on one task.
