@@ -253,3 +253,22 @@ pub enum RunDirError {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct Interrupted(pub String);
+
+/// An environment of [`crate::gym`] that cannot be made as asked.
+#[derive(Debug, thiserror::Error)]
+pub enum GymError {
+    /// A world of the set cannot be built.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The world names do not parse (an empty list, a bad `gen:` name).
+    #[error("world: {0}")]
+    Names(String),
+    /// An option is out of range or does not fit the worlds.
+    #[error("{option}: {why}")]
+    Option {
+        /// The option's name as the caller spells it.
+        option: &'static str,
+        /// What is wrong, with the value given.
+        why: String,
+    },
+}

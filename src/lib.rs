@@ -14,6 +14,7 @@ pub mod error;
 pub mod eval;
 pub mod generate;
 pub mod grid;
+pub mod gym;
 pub mod palette;
 pub mod plan;
 pub mod report;
