@@ -3,9 +3,11 @@
 use std::io::Write;
 
 use anyhow::Result;
+use clap::ValueEnum;
 
 use crate::cli::GridArgs;
 use crate::cli::config::resolve_world;
+use crate::env::{RewardPreset, path_return};
 use crate::report::Report;
 
 /// Prints the grid of `--world`.
@@ -14,7 +16,19 @@ pub fn grid(args: &GridArgs) -> Result<()> {
     let report = Report::new(&world.name, &task);
     let mut out = std::io::stdout().lock();
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&report)?)?;
+        let mut json = serde_json::to_value(&report)?;
+        let returns: serde_json::Map<String, serde_json::Value> = RewardPreset::value_variants()
+            .iter()
+            .map(|p| {
+                (
+                    p.name().to_string(),
+                    path_return(&task, *p, &task.shortest).into(),
+                )
+            })
+            .collect();
+        json["astar_path"] = serde_json::to_value(&task.shortest)?;
+        json["astar_return"] = returns.into();
+        writeln!(out, "{json}")?;
         return Ok(());
     }
     let grid = &task.grid;
