@@ -45,7 +45,7 @@ pub fn log_dynamic(
 }
 
 /// The outline of a mover's footprint at `pose`, in map coordinates.
-fn footprint(shape: &MoverShape, pose: &MoverPose) -> Vec<[f32; 2]> {
+pub(super) fn footprint(shape: &MoverShape, pose: &MoverPose) -> Vec<[f32; 2]> {
     let (sin, cos) = pose.heading.sin_cos();
     let at = |fx: f32, fy: f32| map(pose.x + fx * cos - fy * sin, pose.y + fx * sin + fy * cos);
     match *shape {

@@ -6,6 +6,7 @@
 pub use blueprint::{blueprint, sweep_blueprint};
 pub use drive::{log_drive, log_plan};
 pub use dynamic::log_dynamic;
+pub use gym::{EpisodeLog, STEP};
 pub use recording::{LogTarget, Recording};
 pub use scene::log_scene;
 pub use sweep::log_sweep_curve;
@@ -15,6 +16,7 @@ mod blueprint;
 mod drive;
 mod dynamic;
 mod frame;
+mod gym;
 mod recording;
 mod scene;
 mod sweep;
