@@ -547,9 +547,20 @@ mod tests {
         DriveGym::new(resolve_worlds(name).unwrap(), config).unwrap()
     }
 
+    /// A 10 x 10 m field with nothing in it.
+    fn open_field() -> DriveGym {
+        let path = std::env::temp_dir().join(format!("rover-sim-open-{}.ron", std::process::id()));
+        let text = r#"World(name: "open", size: (10.0, 10.0), grid: (cols: 10, rows: 10),
+            start: (1.5, 1.5), goal: (8.5, 8.5), obstacles: [])"#;
+        std::fs::write(&path, text).unwrap();
+        let worlds = resolve_worlds(path.to_str().unwrap()).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        DriveGym::new(worlds, DriveGymConfig::default()).unwrap()
+    }
+
     #[test]
     fn driving_straight_at_the_goal_of_an_open_world_reaches_it() {
-        let mut g = gym("tiny.ron", DriveGymConfig::default());
+        let mut g = open_field();
         let mut obs = vec![0.0; g.obs_dim()];
         let info = g.reset(Some(1), &mut obs);
         assert!(obs.iter().all(|o| (-1.0..=1.0).contains(o)));
