@@ -57,6 +57,8 @@ fn bundled_worlds_load_from_any_folder() {
         "blocked",
         "obstacle_ratio",
         "shortest_path",
+        "astar_path",
+        "astar_return",
     ]
     .map(String::from)
     .to_vec();
