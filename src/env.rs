@@ -832,25 +832,37 @@ fn encode_egocentric(env: &GridEnv, k: usize, counts: u8, out: &mut [f32]) {
     let (a, g) = (env.agent(), env.goal());
     let half = (k / 2) as i32;
     let layer = k * k;
-    let mut i = 0;
-    for dr in -half..=half {
-        for dc in -half..=half {
-            let (c, r) = (a.col as i32 + dc, a.row as i32 + dr);
-            let (blocked, visited, goal) = if grid.contains(c, r) {
-                let cell = Cell::new(c as u16, r as u16);
-                let visited = if counts > 0 {
-                    f32::from(env.visits(cell).min(counts)) / f32::from(counts)
+    let (cols, rows) = (grid.cols() as i32, grid.rows() as i32);
+    let (blocked, seen) = (grid.blocked_flags(), &env.visited);
+    let goal_index = grid.index(g);
+    // Row by row over the flat arrays: cells off the grid read as blocked and unvisited.
+    let (outer, rest) = out.split_at_mut(layer);
+    let (visits_out, goals_out) = rest.split_at_mut(layer);
+    outer.fill(1.0);
+    visits_out[..layer].fill(0.0);
+    goals_out[..layer].fill(0.0);
+    let (c0, c1) = (
+        (a.col as i32 - half).max(0),
+        (a.col as i32 + half).min(cols - 1),
+    );
+    for (wr, r) in (a.row as i32 - half..=a.row as i32 + half).enumerate() {
+        if r < 0 || r >= rows || c0 > c1 {
+            continue;
+        }
+        let row_start = r as usize * cols as usize;
+        let w0 = wr * k + (c0 - (a.col as i32 - half)) as usize;
+        for (j, i) in (row_start + c0 as usize..=row_start + c1 as usize).enumerate() {
+            outer[w0 + j] = blocked[i] as u8 as f32;
+            if seen[i] == env.episode {
+                visits_out[w0 + j] = if counts > 0 {
+                    f32::from(env.visits[i].min(counts)) / f32::from(counts)
                 } else {
-                    env.is_visited(cell) as u8 as f32
+                    1.0
                 };
-                (grid.is_blocked(cell), visited, cell == g)
-            } else {
-                (true, 0.0, false)
-            };
-            out[i] = blocked as u8 as f32;
-            out[layer + i] = visited;
-            out[2 * layer + i] = goal as u8 as f32;
-            i += 1;
+            }
+            if i == goal_index {
+                goals_out[w0 + j] = 1.0;
+            }
         }
     }
     let base = 3 * layer;
@@ -1081,6 +1093,45 @@ mod tests {
         assert_eq!(&patch[0..3], &[1.0, 1.0, 1.0]);
         assert_eq!(patch[7], 1.0, "obstacle above the agent");
         assert_eq!(patch[9 + 3], 1.0, "start cell (left of agent) visited");
+    }
+
+    /// The egocentric window, cell by cell from the environment's own queries, on random
+    /// walks that reach the grid's edges: blocked (off-grid too), visits and the goal.
+    #[test]
+    fn the_egocentric_window_matches_the_cells_it_covers() {
+        use rand::{Rng, SeedableRng};
+        let (_, task) = Task::resolve("tiny.ron").unwrap();
+        let mut env = GridEnv::for_task(&task, RewardPreset::Steps);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for (k, counts) in [(5, 0), (7, 3), (9, 0)] {
+            let mut out = vec![0.0; 3 * k * k + 12];
+            env.reset(None);
+            for _ in 0..200 {
+                env.step(Action::from_index(rng.random_range(0..4)));
+                encode_egocentric(&env, k, counts, &mut out);
+                let (a, half, layer) = (env.agent(), (k / 2) as i32, k * k);
+                for (i, (dr, dc)) in (-half..=half)
+                    .flat_map(|dr| (-half..=half).map(move |dc| (dr, dc)))
+                    .enumerate()
+                {
+                    let (c, r) = (a.col as i32 + dc, a.row as i32 + dr);
+                    let inside = env.grid().contains(c, r);
+                    let cell = Cell::new(c.max(0) as u16, r.max(0) as u16);
+                    let blocked = !inside || env.grid().is_blocked(cell);
+                    let visits = if !inside {
+                        0.0
+                    } else if counts > 0 {
+                        f32::from(env.visits(cell).min(counts)) / f32::from(counts)
+                    } else {
+                        env.is_visited(cell) as u8 as f32
+                    };
+                    let goal = inside && cell == env.goal();
+                    assert_eq!(out[i], blocked as u8 as f32, "blocked at {dc},{dr}");
+                    assert_eq!(out[layer + i], visits, "visits at {dc},{dr}");
+                    assert_eq!(out[2 * layer + i], goal as u8 as f32, "goal at {dc},{dr}");
+                }
+            }
+        }
     }
 
     /// The same 5 x 5 surroundings (a wall, a rock, the goal three cells up and one right)

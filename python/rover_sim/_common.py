@@ -37,10 +37,20 @@ def check_seed(seed: Any) -> int | None:
     return seed
 
 
+_ALL_SET: dict[int, np.ndarray] = {}
+
+
 def with_masks(info: dict) -> dict:
-    """A vector info in Gymnasium's layout: each key beside a ``_key`` mask (all set)."""
+    """A vector info in Gymnasium's layout: each key beside a ``_key`` mask (all set; one
+    read-only array per batch size, shared by the keys)."""
     out = {}
     for key, value in info.items():
+        n = len(value)
+        mask = _ALL_SET.get(n)
+        if mask is None:
+            mask = np.ones(n, dtype=bool)
+            mask.setflags(write=False)
+            _ALL_SET[n] = mask
         out[key] = value
-        out["_" + key] = np.ones(len(value), dtype=bool)
+        out["_" + key] = mask
     return out

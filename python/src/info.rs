@@ -76,6 +76,9 @@ pub struct Columns {
     n: usize,
     names: Vec<&'static str>,
     columns: Vec<Column>,
+    /// Where the next lookup starts: rows push their columns in the same order each time,
+    /// so the name is nearly always found at the first try.
+    next: usize,
 }
 
 impl Columns {
@@ -85,11 +88,21 @@ impl Columns {
             n,
             names: Vec::new(),
             columns: Vec::new(),
+            next: 0,
         }
     }
 
     fn slot(&mut self, name: &'static str, make: impl FnOnce(usize) -> Column) -> &mut Column {
-        let i = match self.names.iter().position(|x| *x == name) {
+        let hinted = self
+            .names
+            .get(self.next)
+            .is_some_and(|x| std::ptr::eq(*x, name));
+        let found = if hinted {
+            Some(self.next)
+        } else {
+            self.names.iter().position(|x| *x == name)
+        };
+        let i = match found {
             Some(i) => i,
             None => {
                 self.names.push(name);
@@ -97,6 +110,7 @@ impl Columns {
                 self.columns.len() - 1
             }
         };
+        self.next = if i + 1 == self.names.len() { 0 } else { i + 1 };
         &mut self.columns[i]
     }
 
