@@ -10,8 +10,9 @@ use rand_chacha::ChaCha8Rng;
 use super::{GymEnv, GymWorld, Transition};
 use crate::env::{Action, Encoding, GridEnv, MoveEvent, RewardPreset, random_endpoints};
 use crate::error::GymError;
-use crate::grid::{Cell, MoverDraw};
+use crate::grid::Cell;
 use crate::rl::SUCCESS_FACTOR;
+use crate::sim::MoverDraw;
 
 /// The most steps an episode may be capped at.
 pub const MAX_STEP_CAP: u32 = 10_000_000;

@@ -1,5 +1,5 @@
 //! Planners judged on the grid among a world's movers: for each drive seed, the movers move
-//! as that drive moves them ([`crate::grid::GridMovers`]) and the planner's path is walked
+//! as that drive moves them ([`crate::sim::GridMovers`]) and the planner's path is walked
 //! move by move; a path that meets a mover fails there. The learned policy decides each move
 //! from its input (which shows the movers only with the egocentric `movers` layers). Two A*
 //! baselines on the same movers: the static grid's path walked blind, and A* replanned at
@@ -9,7 +9,8 @@ use serde::Serialize;
 
 use super::Policy;
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
-use crate::grid::{MoverDraw, Task, shortest_path};
+use crate::grid::{Task, shortest_path};
+use crate::sim::MoverDraw;
 
 /// One planner on one seed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

@@ -11,7 +11,8 @@ use super::config::{ActionMask, LearnerConfig};
 use super::net::{Activations, Mlp, SparseBatch};
 use crate::env::{Action, GridEnv, MoveEvent};
 use crate::error::PolicyError;
-use crate::grid::{Cell, MoverDraw, Task};
+use crate::grid::{Cell, Task};
+use crate::sim::MoverDraw;
 
 const META_CONFIG: &str = "rover_sim.config";
 /// The largest policy file read (the default 900-128-4 network takes about 470 kB).

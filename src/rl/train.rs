@@ -11,7 +11,8 @@ use super::{
     reward_convergence, step_convergence,
 };
 use crate::env::GridEnv;
-use crate::grid::{MoverDraw, Task};
+use crate::grid::Task;
+use crate::sim::MoverDraw;
 
 /// The convergence figures of a run's episodes (docs/metrics.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
