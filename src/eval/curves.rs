@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, anyhow};
 
-use super::tables::Spread;
+use super::spread::Spread;
 
 /// A run's per-episode series, read back from its `episodes.csv`.
 #[derive(Clone, Debug, Default, PartialEq)]

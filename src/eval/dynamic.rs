@@ -6,10 +6,9 @@
 use std::fmt::Write as _;
 
 use anyhow::Result;
-use serde::{Deserialize, Serialize};
 
-use super::results::{Results, WorldMap};
-use super::tables::Spread;
+use super::results::{BaselineDrive, Results, WorldMap};
+use super::spread::Spread;
 use crate::grid::Task;
 use crate::plan::{DriveSettings, drive_with};
 use crate::report::ExecutionReport;
@@ -20,19 +19,6 @@ use crate::world::World;
 pub const ASTAR_BLIND: &str = "astar-blind";
 /// A* repaired while driving.
 pub const ASTAR_REPLAN: &str = "astar-replan";
-
-/// One A* drive of a world with movers.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BaselineDrive {
-    /// World name.
-    pub world: String,
-    /// `astar-blind` or `astar-replan`.
-    pub planner: String,
-    /// The seed (movers' phases and headings, lidar noise).
-    pub seed: u64,
-    /// The drive.
-    pub execution: ExecutionReport,
-}
 
 /// The closed-loop drive of a trained run's path, seeded with the run's seed.
 pub fn drive_trained(

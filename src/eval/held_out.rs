@@ -12,13 +12,13 @@ use anyhow::{Result, bail};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::spread::Spread;
 use crate::atomic_write::write_atomically;
 use crate::generate::{NamedTask, expand_world_set, resolve_set, set_label, test_seed_warning};
 use crate::grid::{Cell, Task};
 use crate::plan::{DriveSettings, drive_with};
 use crate::rl::{LearnerConfig, SetDraw, SetSummary, TaskScore, greedy_rollout, train_on_set};
 use crate::rundir::RunDir;
-use crate::world::World;
 
 /// A held-out benchmark, validated.
 pub struct HeldOut {
@@ -278,7 +278,7 @@ fn drive_sample(
         if cells.last() != Some(&t.task.goal) {
             continue;
         }
-        let world = World::resolve(&t.name.to_string())?;
+        let world = crate::generate::resolve_world(&t.name.to_string())?;
         let drive = drive_with(&world, &t.task, cells, &settings, None);
         let report = drive.report()?;
         driven += 1;
@@ -288,12 +288,9 @@ fn drive_sample(
     Ok((driven, reached, collisions))
 }
 
-/// Mean and standard deviation (population) of `values`.
-fn mean_sd(values: &[f64]) -> (f64, f64) {
-    let n = values.len().max(1) as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    (mean, var.sqrt())
+/// The mean of `values` (0 for none).
+fn mean(values: impl IntoIterator<Item = f64>) -> f64 {
+    Spread::of(values).map_or(0.0, |s| s.mean)
 }
 
 /// The held-out table: one row per (test set, planner), over its seeds.
@@ -304,7 +301,7 @@ pub fn held_out_markdown(
     runs: &[HeldOutRun],
 ) -> String {
     let mut md = format!(
-        "# Held-out worlds\n\nTrained on `{train_label}` ({train_count} worlds); success = the greedy rollout from the world's start reaches the goal within {} x the A* moves. Mean over seeds +- standard deviation; ratios are path / A* moves over the successes (A* itself: success 100%, ratio 1.000).\n\n| test set | worlds | planner | seeds | success % | mean ratio | worst ratio | optimal % | driven: reached clean / driven | env steps/s |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "# Held-out worlds\n\nTrained on `{train_label}` ({train_count} worlds); success = the greedy rollout from the world's start reaches the goal within {} x the A* moves. Mean over seeds ± sample standard deviation; ratios are path / A* moves over the successes (A* itself: success 100%, ratio 1.000).\n\n| test set | worlds | planner | seeds | success % | mean ratio | worst ratio | optimal % | driven: reached clean / driven | env steps/s |\n|---|---|---|---|---|---|---|---|---|---|\n",
         crate::rl::SUCCESS_FACTOR
     );
     let mut algos: Vec<&str> = runs.iter().map(|r| r.algo.as_str()).collect();
@@ -313,41 +310,30 @@ pub fn held_out_markdown(
         for algo in &algos {
             let of: Vec<&HeldOutRun> = runs.iter().filter(|r| r.algo == *algo).collect();
             let tests: Vec<&TestResult> = of.iter().map(|r| &r.tests[i]).collect();
-            let (success, sd) = mean_sd(
-                &tests
-                    .iter()
-                    .map(|t| 100.0 * t.summary.success_rate)
-                    .collect::<Vec<_>>(),
-            );
+            let success = Spread::of(tests.iter().map(|t| 100.0 * t.summary.success_rate))
+                .map_or("-".into(), |s| s.cell(1));
             let ratios: Vec<f64> = tests.iter().filter_map(|t| t.summary.mean_ratio).collect();
             let worst = tests
                 .iter()
                 .filter_map(|t| t.summary.worst_ratio)
                 .reduce(f64::max);
-            let optimal = mean_sd(
-                &tests
+            let optimal = mean(
+                tests
                     .iter()
-                    .map(|t| 100.0 * t.summary.optimal as f64 / t.summary.tasks.max(1) as f64)
-                    .collect::<Vec<_>>(),
-            )
-            .0;
+                    .map(|t| 100.0 * t.summary.optimal as f64 / t.summary.tasks.max(1) as f64),
+            );
             let (driven, reached): (usize, usize) = tests
                 .iter()
                 .fold((0, 0), |(d, r), t| (d + t.driven, r + t.driven_reached));
-            let sps = mean_sd(
-                &of.iter()
-                    .map(|r| r.env_steps_per_second)
-                    .collect::<Vec<_>>(),
-            )
-            .0;
+            let sps = mean(of.iter().map(|r| r.env_steps_per_second));
             md.push_str(&format!(
-                "| {label} | {} | {algo} | {} | {success:.1} +- {sd:.1} | {} | {} | {optimal:.1} | {reached}/{driven} | {sps:.0} |\n",
+                "| {label} | {} | {algo} | {} | {success} | {} | {} | {optimal:.1} | {reached}/{driven} | {sps:.0} |\n",
                 tasks.len(),
                 of.len(),
                 if ratios.is_empty() {
                     "-".into()
                 } else {
-                    format!("{:.3}", mean_sd(&ratios).0)
+                    format!("{:.3}", mean(ratios.iter().copied()))
                 },
                 worst.map_or("-".into(), |w| format!("{w:.2}")),
             ));

@@ -3,15 +3,16 @@
 //! drives in worlds with movers, and the held-out benchmark (train on a world set, test on
 //! sets never seen).
 pub use curves::{Curves, MeanCurve};
-pub use dynamic::{ASTAR_BLIND, ASTAR_REPLAN, BaselineDrive, succeeded};
+pub use dynamic::{ASTAR_BLIND, ASTAR_REPLAN, succeeded};
 pub use figures::{FigureNote, write_figures};
 pub use held_out::{HeldOut, HeldOutRun, TestResult, held_out_markdown};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
-pub use results::{LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
+pub use results::{BaselineDrive, LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 pub use shard::{Shard, ShardError};
+pub use spread::Spread;
 pub use sweep::{MAX_JOBS, Sweep, SweepOptions, parse_algos, write_outputs};
-pub use tables::{AlgoSummary, Spread, tables_markdown};
+pub use tables::{AlgoSummary, tables_markdown};
 
 mod curves;
 mod dynamic;
@@ -22,5 +23,6 @@ mod paper;
 mod recordings;
 mod results;
 mod shard;
+mod spread;
 mod sweep;
 mod tables;

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Shard;
 use crate::grid::{Cell, Task};
-use crate::report::Report;
+use crate::report::{ExecutionReport, Report};
 use crate::rundir::RunDir;
 use crate::world::World;
 
@@ -23,7 +23,7 @@ pub struct Results {
     pub runs: Vec<Report>,
     /// The A* drives of every world with movers and seed: blind and closed-loop.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub baselines: Vec<super::dynamic::BaselineDrive>,
+    pub baselines: Vec<BaselineDrive>,
 }
 
 /// What was asked for: enough to check that shards belong together and to draw the maps.
@@ -287,4 +287,17 @@ impl Results {
 
 fn is_run_of(report: &Report, world: &str, algo: &str) -> bool {
     report.world == world && report.planner.as_ref().is_some_and(|p| p.algo == algo)
+}
+
+/// One A* drive of a world with movers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BaselineDrive {
+    /// World name.
+    pub world: String,
+    /// `astar-blind` or `astar-replan`.
+    pub planner: String,
+    /// The seed (movers' phases and headings, lidar noise).
+    pub seed: u64,
+    /// The drive.
+    pub execution: ExecutionReport,
 }

@@ -120,7 +120,7 @@ impl Sweep {
         let mut worlds = Vec::new();
         let mut maps = Vec::new();
         for source in world_args {
-            let (world, task) = Task::resolve(source)?;
+            let (world, task) = crate::generate::resolve(source)?;
             if maps.iter().any(|m: &WorldMap| m.name == world.name) {
                 bail!(
                     "{source}: another --world is also named `{}` (run folders would collide)",
