@@ -16,7 +16,7 @@ use rover_sim::grid::Task;
 use rover_sim::rl::{Algo, Learner, LearnerConfig, SetDraw, train, train_on_set};
 
 fn warmed_learner() -> (Learner, GridEnv) {
-    let (_, task) = Task::resolve("complex.ron").unwrap();
+    let (_, task) = rover_sim::generate::resolve("complex.ron").unwrap();
     let config = Algo::Iddqn.config();
     let mut env = GridEnv::for_task(&task, config.reward).with_max_steps(config.max_episode_steps);
     let mut learner = Learner::new(config, &env, 1);
@@ -65,7 +65,7 @@ fn action_selection(c: &mut Criterion) {
 }
 
 fn full_training(c: &mut Criterion) {
-    let (_, task) = Task::resolve("complex.ron").unwrap();
+    let (_, task) = rover_sim::generate::resolve("complex.ron").unwrap();
     let config = Algo::Iddqn.config();
     let mut group = c.benchmark_group("train");
     group.sample_size(10);

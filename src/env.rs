@@ -6,7 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{Cell, GridMovers, MoverDraw, OccupancyGrid, Task};
+use crate::grid::{Cell, OccupancyGrid, Task};
+use crate::sim::{GridMovers, MoverDraw};
 
 /// The four moves. `Up` is +row (toward +y).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -1100,7 +1101,7 @@ mod tests {
     #[test]
     fn the_egocentric_window_matches_the_cells_it_covers() {
         use rand::{Rng, SeedableRng};
-        let (_, task) = Task::resolve("tiny.ron").unwrap();
+        let (_, task) = crate::generate::resolve("tiny.ron").unwrap();
         let mut env = GridEnv::for_task(&task, RewardPreset::Steps);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         for (k, counts) in [(5, 0), (7, 3), (9, 0)] {

@@ -1,10 +1,13 @@
 //! rover-sim: world files, occupancy grids, DQN-family planners, rapier2d execution and Rerun logs.
 //!
-//! The data flows down the modules: [`world`] (RON files) -> [`grid`] (occupancy, A*, the
-//! [`grid::Task`]) -> [`env`] (the grid task as an environment) -> [`rl`] (the planners) ->
-//! [`plan`] (paths, the drive pipeline) -> [`sim`] (rapier2d). [`report`], [`rundir`] and
-//! [`viz`] turn their data into JSON, run folders and Rerun logs; [`eval`] runs sweeps and
-//! [`cli`] is the command line. Nothing imports `cli`.
+//! Each module imports only the ones before it in this order (`scripts/check-imports.py`
+//! checks it, and that no two files of one folder import each other both ways):
+//! [`error`] and [`world`] (RON files) -> [`grid`] (occupancy, A*, the [`grid::Task`]) ->
+//! [`generate`] (seeded worlds and every world name) and [`sim`] (rapier2d, the lidar, the
+//! closed loop, the grid task's movers) -> [`env`] (the grid task as an environment) ->
+//! [`rl`] (the planners) -> [`report`], [`plan`] (paths, the drive pipeline) and [`rundir`]
+//! -> [`gym`] (the Gymnasium-shaped environments of the Python package) -> [`viz`] (Rerun)
+//! -> [`eval`] (sweeps) -> [`cli`] (the command line). Nothing imports `cli`.
 #![warn(missing_docs)]
 
 pub mod atomic_write;

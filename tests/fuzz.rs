@@ -178,7 +178,7 @@ fn world_text() -> impl Strategy<Value = String> {
 fn tiny_policy() -> &'static (Vec<u8>, Task) {
     static POLICY: OnceLock<(Vec<u8>, Task)> = OnceLock::new();
     POLICY.get_or_init(|| {
-        let (_, task) = Task::resolve("tiny.ron").unwrap();
+        let (_, task) = rover_sim::generate::resolve("tiny.ron").unwrap();
         let config = Algo::Ddqn.config();
         let env = rover_sim::env::GridEnv::for_task(&task, config.reward);
         let policy = Learner::new(config, &env, 1).policy_view();
@@ -193,7 +193,7 @@ fn tiny_policy() -> &'static (Vec<u8>, Task) {
 fn tiny_run_files() -> &'static Vec<(String, Vec<u8>)> {
     static FILES: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
     FILES.get_or_init(|| {
-        let (world, task) = Task::resolve("tiny.ron").unwrap();
+        let (world, task) = rover_sim::generate::resolve("tiny.ron").unwrap();
         let config = rover_sim::rl::LearnerConfig {
             episodes: 5,
             ..Algo::Dqn.config()
@@ -299,7 +299,7 @@ proptest! {
                 && config.n_step <= 64
                 && config.hidden.iter().sum::<usize>() <= 1024;
             if small {
-                let (_, task) = Task::resolve("tiny.ron").unwrap();
+                let (_, task) = rover_sim::generate::resolve("tiny.ron").unwrap();
                 let config = rover_sim::rl::LearnerConfig { episodes: config.episodes.min(3), ..config };
                 train(&task, &config, 1, |_, _| ControlFlow::Continue(()));
             }

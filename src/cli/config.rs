@@ -107,7 +107,7 @@ pub fn with_overrides(
 
 /// The world named `name` and its task, with the world's warnings (fast movers) on stderr.
 pub fn resolve_world(name: &str) -> Result<(World, Task)> {
-    let (world, task) = Task::resolve(name)?;
+    let (world, task) = crate::generate::resolve(name)?;
     for warning in world.warnings() {
         eprintln!("rover-sim: warning: {name}: {warning}");
     }

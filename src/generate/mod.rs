@@ -12,9 +12,12 @@ pub use names::{
 mod layouts;
 mod names;
 
+use std::path::PathBuf;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::error::{WorldError, WorldProblem};
 use crate::grid::{Cell, OccupancyGrid, Task};
 use crate::world::{GridSize, Obstacle, RoverSpec, World};
 
@@ -236,6 +239,36 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
     })
 }
 
+/// The world of one name: a file, a bundled world ([`World::resolve`]) or `gen:KIND:S`, the
+/// generated world of that seed with the default options (`rover-sim gen`). A set
+/// (`gen:KIND:A..B`) is an error here: see [`expand_world_set`].
+pub fn resolve_world(name: &str) -> Result<World, WorldError> {
+    let fail = |message: String| WorldError {
+        path: PathBuf::from(name),
+        problem: WorldProblem::Generator(message),
+    };
+    match parse_gen_name(name).map_err(fail)? {
+        Some((kind, GenSeeds::One(seed))) => generate(kind, seed, &GenOptions::default())
+            .map(|generated| generated.world)
+            .map_err(|e| fail(e.to_string())),
+        Some((_, GenSeeds::Range(a, b))) => Err(fail(format!(
+            "names a set of {} generated worlds; this command takes one world (e.g. gen:KIND:{a})",
+            b - a
+        ))),
+        None => World::resolve(name),
+    }
+}
+
+/// The world of one name ([`resolve_world`]) and its grid task; an error names the world.
+pub fn resolve(name: &str) -> Result<(World, Task), WorldError> {
+    let world = resolve_world(name)?;
+    let task = Task::new(&world).map_err(|problem| WorldError {
+        path: PathBuf::from(name),
+        problem,
+    })?;
+    Ok((world, task))
+}
+
 /// A world of a set, by name, with its grid task.
 #[derive(Clone, Debug)]
 pub struct NamedTask {
@@ -247,12 +280,12 @@ pub struct NamedTask {
 
 /// The tasks of every world of `names` (see [`expand_world_set`]), built in parallel; the
 /// first world that cannot be built is the error.
-pub fn resolve_set(names: &[WorldName]) -> Result<Vec<NamedTask>, crate::error::WorldError> {
+pub fn resolve_set(names: &[WorldName]) -> Result<Vec<NamedTask>, WorldError> {
     use rayon::prelude::*;
     names
         .par_iter()
         .map(|name| {
-            let (_, task) = Task::resolve(&name.to_string())?;
+            let (_, task) = resolve(&name.to_string())?;
             Ok(NamedTask {
                 name: name.clone(),
                 task,

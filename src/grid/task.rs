@@ -1,11 +1,10 @@
 //! `Task`: the grid task of one world, built once (rasterise, find start and goal cells, check
 //! them, run A*) and passed down to the environment, the learner, the planners and the reports.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::{Cell, OccupancyGrid, shortest_path};
-use crate::error::{WorldError, WorldProblem};
+use crate::error::WorldProblem;
 use crate::world::World;
 
 /// A world's planning problem on its occupancy grid: where the rover starts, where it must go,
@@ -21,7 +20,7 @@ pub struct Task {
     /// An A* shortest cell path from `start` to `goal`, both included.
     pub shortest: Vec<Cell>,
     /// The world, when it has movers: what a grid environment with movers steps them from
-    /// ([`super::GridMovers`]). The grid and A* above stay the static ones.
+    /// ([`crate::sim::GridMovers`]). The grid and A* above stay the static ones.
     pub movers_of: Option<Arc<World>>,
 }
 
@@ -41,17 +40,6 @@ impl Task {
         world.check_rover_start()?;
         task.movers_of = (!world.movers.is_empty()).then(|| Arc::new(world.clone()));
         Ok(task)
-    }
-
-    /// The world named `name` (a file, or a bundled world; see [`World::resolve`]) and its
-    /// task; an error names the file.
-    pub fn resolve(name: &str) -> Result<(World, Task), WorldError> {
-        let world = World::resolve(name)?;
-        let task = Task::new(&world).map_err(|problem| WorldError {
-            path: PathBuf::from(name),
-            problem,
-        })?;
-        Ok((world, task))
     }
 
     /// The task of going from the cell of `start` to the cell of `goal` (metres) on `grid`.

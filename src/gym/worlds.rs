@@ -31,7 +31,7 @@ pub fn resolve_worlds(names: &str) -> Result<Arc<Vec<GymWorld>>, GymError> {
         .par_iter()
         .map(|name| {
             let name = name.to_string();
-            let (world, task) = Task::resolve(&name)?;
+            let (world, task) = crate::generate::resolve(&name)?;
             Ok(GymWorld { name, world, task })
         })
         .collect::<Result<Vec<_>, GymError>>()?;

@@ -50,28 +50,9 @@ impl World {
 
     /// A world from a path; or, when no such file exists and `name` is a bare file name
     /// (no folder part), the bundled world of that name. A path with a folder part that does
-    /// not exist is an error, never silently a bundled world.
-    /// `gen:KIND:S` is the generated world of that seed (`rover-sim gen`).
+    /// not exist is an error, never silently a bundled world. (Generated worlds, `gen:KIND:S`,
+    /// are resolved a layer up, by `generate::resolve_world`.)
     pub fn resolve(name: &str) -> Result<World, WorldError> {
-        let fail = |message: String| WorldError {
-            path: PathBuf::from(name),
-            problem: WorldProblem::Generator(message),
-        };
-        match crate::generate::parse_gen_name(name).map_err(fail)? {
-            Some((kind, crate::generate::GenSeeds::One(seed))) => {
-                let options = crate::generate::GenOptions::default();
-                return crate::generate::generate(kind, seed, &options)
-                    .map(|generated| generated.world)
-                    .map_err(|e| fail(e.to_string()));
-            }
-            Some((_, crate::generate::GenSeeds::Range(a, b))) => {
-                return Err(fail(format!(
-                    "names a set of {} generated worlds; this command takes one world (e.g. gen:KIND:{a})",
-                    b - a
-                )));
-            }
-            None => {}
-        }
         let path = Path::new(name);
         if path.exists() {
             return World::load(path);

@@ -1,7 +1,7 @@
 //! The bundled worlds' figures (regressions) and the rasteriser on each shape kind.
 
 use rover_sim::env::{Action, GridEnv, RewardPreset};
-use rover_sim::grid::{Cell, OccupancyGrid, Task, shortest_path};
+use rover_sim::grid::{Cell, OccupancyGrid, shortest_path};
 use rover_sim::world::{GridSize, Obstacle, World};
 
 use super::{rover_sim, stdout};
@@ -71,7 +71,7 @@ fn bundled_worlds_load_from_any_folder() {
 
 /// Return of the A* path under the paper's rewards.
 fn paper_return_of_shortest_path(world: &str) -> f32 {
-    let (_, task) = Task::resolve(world).unwrap();
+    let (_, task) = rover_sim::generate::resolve(world).unwrap();
     let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
     let path = shortest_path(env.grid(), env.start(), env.goal()).unwrap();
     env.reset(None);
@@ -240,7 +240,7 @@ fn a_non_square_grid_keeps_columns_and_rows_apart() {
 
 #[test]
 fn reset_forgets_the_episode_so_the_same_actions_give_the_same_steps() {
-    let (_, task) = Task::resolve("worlds/complex.ron").unwrap();
+    let (_, task) = rover_sim::generate::resolve("worlds/complex.ron").unwrap();
     let mut env = GridEnv::for_task(&task, RewardPreset::Paper);
     let actions: Vec<Action> = (0..500)
         .map(|i| Action::from_index((i * 7 + i / 3) % 4))

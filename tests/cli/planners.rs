@@ -1,7 +1,6 @@
 //! Planners on small worlds with fixed seeds and small budgets: every algorithm learns the
 //! optimal path on `tiny.ron`, and `train` writes its run folder and JSON report.
 
-use rover_sim::grid::Task;
 use rover_sim::report::PlannerReport;
 use rover_sim::rl::{Algo, train};
 
@@ -9,7 +8,7 @@ use super::{rover_sim, stderr, stdout};
 
 #[test]
 fn every_algorithm_learns_the_optimal_path_on_tiny() {
-    let (_, task) = Task::resolve("worlds/tiny.ron").unwrap();
+    let (_, task) = rover_sim::generate::resolve("worlds/tiny.ron").unwrap();
     let optimum = task.shortest_moves();
     for algo in Algo::ALL {
         let config = rover_sim::rl::LearnerConfig {

@@ -17,7 +17,7 @@ use crate::rl::{
 
 /// Prints the greedy path of `--policy` on `--world`.
 pub fn plan(args: &PlanArgs) -> Result<()> {
-    let (world, task) = Task::resolve(&args.world)?;
+    let (world, task) = crate::generate::resolve(&args.world)?;
     let policy = load_policy(&args.policy, &task)?;
     if let Some(seeds) = args.among_movers {
         return among_movers(args, &world.name, &task, &policy, seeds);

@@ -29,7 +29,7 @@ pub fn train(args: &TrainArgs) -> Result<()> {
         return train_set(args, &parts, &names);
     }
     warn_test_seeds(&names);
-    let (world, task) = Task::resolve(&args.world)?;
+    let (world, task) = crate::generate::resolve(&args.world)?;
     let config = args.learner.config(args.algo)?.for_task(&task);
     let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
     let mut progress =

@@ -4,7 +4,6 @@ use std::io::Write;
 
 use anyhow::Result;
 
-use crate::grid::Task;
 use crate::report::Report;
 use crate::world::BUNDLED;
 
@@ -12,7 +11,7 @@ use crate::world::BUNDLED;
 pub fn worlds() -> Result<()> {
     let mut out = std::io::stdout().lock();
     for (name, _) in BUNDLED {
-        let (world, task) = Task::resolve(name)?;
+        let (world, task) = crate::generate::resolve(name)?;
         let r = Report::new(&world.name, &task);
         writeln!(
             out,
