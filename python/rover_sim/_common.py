@@ -1,12 +1,14 @@
 """What the environments share: world names, seeds and the vector environments' Gymnasium
-plumbing."""
+plumbing (:class:`RustVectorEnv`)."""
 
 from __future__ import annotations
 
 import os
 from typing import Any
 
+import gymnasium
 import numpy as np
+from gymnasium.vector import VectorEnv
 
 
 def world_name(world: Any) -> str:
@@ -54,3 +56,30 @@ def with_masks(info: dict) -> dict:
         out[key] = value
         out["_" + key] = mask
     return out
+
+
+class RustVectorEnv(VectorEnv):
+    """What the two vector environments share: a batch core of the extension (``_core``)
+    reset and stepped in one call each, infos in Gymnasium's layout, and same-step
+    autoreset's final observations and infos (``_same_step``)."""
+
+    _core: Any
+    _same_step: bool
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        seed = check_seed(seed)
+        if seed is not None:
+            self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(seed)
+        obs, info = self._core.reset(seed)
+        return obs, with_masks(info)
+
+    def _step(self, actions: np.ndarray):
+        obs, rewards, terminated, truncated, info, final_obs, final_info = self._core.step(actions)
+        info = with_masks(info)
+        if self._same_step:
+            mask = final_info.pop("_final")
+            info["final_obs"] = final_obs
+            info["_final_obs"] = mask
+            info["final_info"] = with_masks(final_info)
+            info["_final_info"] = mask
+        return obs, rewards, terminated, truncated, info

@@ -9,10 +9,10 @@ from typing import Any
 import gymnasium
 import numpy as np
 from gymnasium import spaces
-from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector import AutoresetMode
 
 from . import _native
-from ._common import check_seed, with_masks, world_name
+from ._common import RustVectorEnv, check_seed, world_name
 from ._render import drive_rgb
 
 _DOC_OPTIONS = """
@@ -144,7 +144,7 @@ class DriveEnv(gymnasium.Env):
         super().close()
 
 
-class DriveVectorEnv(VectorEnv):
+class DriveVectorEnv(RustVectorEnv):
     __doc__ = (
         """``num_envs`` rovers, each in its own rapier2d world, stepped together in Rust
     (rayon over the cores, the GIL released; Ctrl-C is honoured between physics steps),
@@ -197,23 +197,9 @@ class DriveVectorEnv(VectorEnv):
         )
         self.action_space = spaces.Box(-1.0, 1.0, (self.num_envs, 2), np.float32)
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        if seed is not None:
-            self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(seed)
-        obs, info = self._core.reset(check_seed(seed))
-        return obs, with_masks(info)
-
     def step(self, actions):
         actions = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, 2)
-        obs, rewards, terminated, truncated, info, final_obs, final_info = self._core.step(actions)
-        info = with_masks(info)
-        if self._same_step:
-            mask = final_info.pop("_final")
-            info["final_obs"] = final_obs
-            info["_final_obs"] = mask
-            info["final_info"] = with_masks(final_info)
-            info["_final_info"] = mask
-        return obs, rewards, terminated, truncated, info
+        return self._step(actions)
 
     def snapshot(self, i: int) -> dict:
         """Where things are in environment ``i`` (rover, movers, last lidar hits)."""

@@ -8,10 +8,10 @@ from typing import Any
 import gymnasium
 import numpy as np
 from gymnasium import spaces
-from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector import AutoresetMode
 
 from . import _native
-from ._common import check_seed, with_masks, world_name
+from ._common import RustVectorEnv, check_seed, world_name
 from ._render import grid_rgb
 
 _DOC_OPTIONS = """
@@ -127,7 +127,7 @@ class GridEnv(gymnasium.Env):
         super().close()
 
 
-class GridVectorEnv(VectorEnv):
+class GridVectorEnv(RustVectorEnv):
     __doc__ = (
         """``num_envs`` grid tasks stepped together in Rust (rayon over the cores, the GIL
     released), with next-step autoreset: the step after an episode ends resets that
@@ -173,23 +173,9 @@ class GridVectorEnv(VectorEnv):
         self.observation_space = spaces.Box(-1.0, 1.0, (self.num_envs, dim), np.float32)
         self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, 4))
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        if seed is not None:
-            self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(seed)
-        obs, info = self._core.reset(check_seed(seed))
-        return obs, with_masks(info)
-
     def step(self, actions):
         actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(self.num_envs)
-        obs, rewards, terminated, truncated, info, final_obs, final_info = self._core.step(actions)
-        info = with_masks(info)
-        if self._same_step:
-            mask = final_info.pop("_final")
-            info["final_obs"] = final_obs
-            info["_final_obs"] = mask
-            info["final_info"] = with_masks(final_info)
-            info["_final_info"] = mask
-        return obs, rewards, terminated, truncated, info
+        return self._step(actions)
 
     def snapshot(self, i: int) -> dict:
         """Where things are in environment ``i`` (grid, visited cells, agent, movers)."""

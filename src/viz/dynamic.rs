@@ -13,7 +13,7 @@ use rerun::{
 use super::SIM_TIME;
 use super::frame::{CIRCLE_SEGMENTS, cell_point, map, rgb};
 use crate::grid::{Cell, OccupancyGrid};
-use crate::sim::{Guard, MoverPose, Trajectory};
+use crate::sim::{Guard, MoverPose, Scan, Trajectory};
 use crate::world::{MoverShape, World};
 
 /// Mover footprints are logged every this many samples (20 Hz at the default 60 Hz step).
@@ -42,6 +42,18 @@ pub fn log_dynamic(
     log_perception(rec, grid, trajectory, first_plan)?;
     rec.reset_time();
     Ok(())
+}
+
+/// Where a scan's beams hit, in map coordinates.
+pub(super) fn lidar_hits(scan: &Scan) -> Vec<[f32; 2]> {
+    scan.beams
+        .iter()
+        .filter(|b| b.hit)
+        .map(|b| {
+            let p = scan.point(b);
+            map(p.x, p.y)
+        })
+        .collect()
 }
 
 /// The outline of a mover's footprint at `pose`, in map coordinates.
@@ -155,16 +167,7 @@ fn log_perception(
     )?;
     for (k, scan) in seen.scans.iter().enumerate() {
         rec.set_duration_secs(SIM_TIME, scan.t);
-        let hits: Vec<[f32; 2]> = scan
-            .beams
-            .iter()
-            .filter(|b| b.hit)
-            .map(|b| {
-                let p = scan.point(b);
-                map(p.x, p.y)
-            })
-            .collect();
-        rec.log("rover/lidar/points", &Points2D::new(hits))?;
+        rec.log("rover/lidar/points", &Points2D::new(lidar_hits(scan)))?;
         if k % BEAMS_EVERY == 0 {
             let o = map(scan.origin.x, scan.origin.y);
             let beams: Vec<[[f32; 2]; 2]> = scan

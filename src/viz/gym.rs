@@ -7,7 +7,7 @@
 
 use rerun::{Arrows2D, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamResult};
 
-use super::dynamic::footprint;
+use super::dynamic::{footprint, lidar_hits};
 use super::frame::{PATH, ROVER, TRAIL, cell_point, map, rgb};
 use super::{EPISODE, SIM_TIME, log_scene};
 use crate::gym::{DriveGym, GridGym};
@@ -82,18 +82,9 @@ impl EpisodeLog {
                 .with_radii([Radius::new_ui_points(1.0)]),
         )?;
         if let Some(scan) = gym.last_scan() {
-            let points: Vec<[f32; 2]> = scan
-                .beams
-                .iter()
-                .filter(|b| b.hit)
-                .map(|b| {
-                    let p = scan.point(b);
-                    map(p.x, p.y)
-                })
-                .collect();
             rec.log(
                 "rover/lidar/points",
-                &Points2D::new(points)
+                &Points2D::new(lidar_hits(scan))
                     .with_colors([LIDAR])
                     .with_radii([0.05]),
             )?;
