@@ -1,17 +1,24 @@
 """A minimal CleanRL-style DQN loop in PyTorch on `GridVectorEnv`: one file, no framework,
-next-step autoreset handled where the transitions are stored.
+next-step autoreset handled where the transitions are stored. Writes
+docs/results/python-cleanrl-dqn-simple.md.
 
     pip install ./python torch
     python examples/cleanrl_style_dqn.py [TIMESTEPS]
 """
 
+import os
 import sys
+import time
 
 import numpy as np
 import torch
 import torch.nn as nn
 
 import rover_sim
+
+# A network this small trains fastest on one thread (two threads on two cores spent half
+# their time in the kernel here); the environments step in Rust on their own threads.
+torch.set_num_threads(1)
 
 TIMESTEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 200_000
 N, BATCH, GAMMA, LR = 8, 128, 0.99, 1e-3
@@ -31,6 +38,7 @@ buf_a, buf_r, buf_d = np.zeros(size, np.int64), np.zeros(size, np.float32), np.z
 count = 0
 
 obs, _ = envs.reset(seed=0)
+start = time.perf_counter()
 ended = np.zeros(N, bool)
 for step in range(0, TIMESTEPS, N):
     eps = max(0.05, 1.0 - step / (0.3 * TIMESTEPS))
@@ -56,6 +64,7 @@ for step in range(0, TIMESTEPS, N):
     if step % 2000 < N:
         target.load_state_dict(q.state_dict())
 
+seconds = time.perf_counter() - start
 env = rover_sim.GridEnv("simple")
 o, info = env.reset(seed=0)
 for moves in range(1, 200):
@@ -63,4 +72,17 @@ for moves in range(1, 200):
         o, _, te, tr, info = env.step(int(q(torch.from_numpy(o)[None]).argmax()))
     if te or tr:
         break
-print(f"greedy path: {moves} moves, reached {info['is_success']} (A*: {info['astar_moves']})")
+line = f"greedy path: {moves} moves, reached {info['is_success']} (A*: {info['astar_moves']})"
+print(line)
+text = f"""# A CleanRL-style DQN loop on `GridVectorEnv({N}, "simple")`
+
+`python examples/cleanrl_style_dqn.py {TIMESTEPS}`: PyTorch {torch.__version__}, one hidden
+layer of 128, batch {BATCH}, gamma {GAMMA}, lr {LR}, epsilon 1 -> 0.05 over 30%, target copied
+every 2,000 steps, one-hot input, a quarter of the episodes from random endpoints;
+{TIMESTEPS:,} environment steps in {seconds:.0f} s.
+
+From the world's start: {line}.
+"""
+out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "python-cleanrl-dqn-simple.md")
+with open(out, "w") as f:
+    f.write(text)

@@ -10,10 +10,15 @@ import sys
 import time
 
 import numpy as np
+import torch
 from stable_baselines3 import DQN
 from stable_baselines3.common.env_checker import check_env
 
 import rover_sim
+
+# A network this small trains fastest on one thread (two threads on two cores spent half
+# their time in the kernel here); the environments step in Rust on their own threads.
+torch.set_num_threads(1)
 
 TIMESTEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 150_000
 SEED = int(sys.argv[2]) if len(sys.argv) > 2 else 0
@@ -40,9 +45,9 @@ def main():
     model = DQN("MlpPolicy", env, learning_rate=1e-3, buffer_size=100_000, learning_starts=1000,
                 batch_size=64, gamma=0.99, train_freq=1, target_update_interval=500,
                 exploration_fraction=0.3, exploration_final_eps=0.05,
-                policy_kwargs=dict(net_arch=[128]), seed=SEED, verbose=0)
+                policy_kwargs=dict(net_arch=[128]), seed=SEED, verbose=1)
     start = time.perf_counter()
-    model.learn(TIMESTEPS)
+    model.learn(TIMESTEPS, log_interval=200)
     seconds = time.perf_counter() - start
     moves, reached, optimum = greedy_path(model, rover_sim.GridEnv("simple"))
     verdict = "the A* optimum" if reached and moves == optimum else (
