@@ -23,7 +23,7 @@ mod info;
 mod record;
 mod render;
 
-use info::{Columns, ToColumns};
+use info::ToColumns;
 
 /// The library's error as the Python exception a caller expects.
 fn py_err(e: GymError) -> PyErr {
@@ -611,12 +611,9 @@ where
     let (n, dim) = (batch.len(), batch.obs_dim());
     let mut obs = vec![0.0; n * dim];
     let infos = py.detach(|| batch.reset(seed, &mut obs));
-    let mut columns = Columns::new(n);
-    for info in &infos {
-        info.push(&mut columns);
-    }
+    let infos = E::Info::columns(py, &infos.iter().collect::<Vec<_>>())?;
     let obs = PyArray1::from_vec(py, obs).reshape([n, dim])?;
-    Ok((obs, columns.into_dict(py)?).into_pyobject(py)?.into_any())
+    Ok((obs, infos).into_pyobject(py)?.into_any())
 }
 
 /// `(obs, rewards, terminated, truncated, infos, final_obs, final_infos)` of a batch step;
@@ -662,27 +659,24 @@ where
             }));
         }
     };
-    let mut columns = Columns::new(n);
-    let mut finals = Columns::new(n);
-    let mut has_final = vec![false; n];
-    for (i, step) in steps.iter().enumerate() {
-        step.info.push(&mut columns);
-        columns.flag("was_reset", i, step.was_reset);
-        if let Some(f) = &step.final_info {
-            has_final[i] = true;
-            f.push(&mut finals);
-        } else {
-            step.info.push(&mut finals);
-        }
-    }
+    let now: Vec<&E::Info> = steps.iter().map(|s| &s.info).collect();
+    let infos = E::Info::columns(py, &now)?;
+    infos.set_item(
+        "was_reset",
+        PyArray1::from_iter(py, steps.iter().map(|s| s.was_reset)),
+    )?;
     let obs = PyArray1::from_vec(py, obs).reshape([n, dim])?;
     let rewards = PyArray1::from_vec(py, rewards);
     let terminated = PyArray1::from_vec(py, terminated);
     let truncated = PyArray1::from_vec(py, truncated);
-    let infos = columns.into_dict(py)?;
     let (final_obs, final_infos) = if same_step {
-        let finals = finals.into_dict(py)?;
-        finals.set_item("_final", PyArray1::from_vec(py, has_final))?;
+        let ended: Vec<&E::Info> = steps
+            .iter()
+            .map(|s| s.final_info.as_ref().unwrap_or(&s.info))
+            .collect();
+        let finals = E::Info::columns(py, &ended)?;
+        let has_final = steps.iter().map(|s| s.final_info.is_some());
+        finals.set_item("_final", PyArray1::from_iter(py, has_final))?;
         (
             PyArray1::from_vec(py, final_obs)
                 .reshape([n, dim])?
