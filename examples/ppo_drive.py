@@ -26,7 +26,8 @@ from rover_sim.sb3 import SB3VecEnv
 TIMESTEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
 NUM_ENVS = int(sys.argv[2]) if len(sys.argv) > 2 else 16
 WORLD = "crossing"
-KW = dict(world=WORLD, random_endpoints=1.0, beams=36, time_limit=40.0)
+# The time limit is the environment's own: 3 x the episode's A* length at top speed + 10 s.
+KW = dict(world=WORLD, random_endpoints=1.0, beams=36)
 TEST_SEEDS = range(1_000_000, 1_000_100)
 OUT = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "python-ppo-drive.md")
 
@@ -76,7 +77,8 @@ def main():
 
 `python examples/ppo_drive.py {TIMESTEPS} {NUM_ENVS}`: Stable-Baselines3 PPO (MlpPolicy 128-128,
 n_steps 256 x {NUM_ENVS} envs, batch 1024, lr 3e-4, VecNormalize) on `{WORLD}` (three movers)
-with random starts, headings and goals, a 36-beam lidar, 10 Hz twist control, 40 s episodes,
+with random starts, headings and goals, a 36-beam lidar, 10 Hz twist control, episodes cut at
+3 x the A* length at top speed + 10 s,
 the default reward terms. Success: reaching the goal with no collision, judged greedily on
 drive seeds {TEST_SEEDS.start}-{TEST_SEEDS.stop - 1}, which training never used.
 
