@@ -8,7 +8,7 @@ from typing import Any
 
 import gymnasium
 import numpy as np
-from gymnasium.vector import VectorEnv
+from gymnasium.vector import AutoresetMode, VectorEnv
 
 
 def world_name(world: Any) -> str:
@@ -65,6 +65,17 @@ class RustVectorEnv(VectorEnv):
 
     _core: Any
     _same_step: bool
+
+    def _bind(self, core_class, num_envs: Any, autoreset: str, render_mode: str | None, **options):
+        """Makes the batch core of ``num_envs`` environments and sets what follows from it."""
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
+            raise TypeError(f"num_envs: expected an integer, got {type(num_envs).__name__}")
+        self._core = core_class(int(num_envs), autoreset=autoreset, **options)
+        self.num_envs = int(num_envs)
+        self.render_mode = render_mode
+        self._same_step = autoreset.replace("_", "-") == "same-step"
+        if self._same_step:
+            self.metadata = {**self.metadata, "autoreset_mode": AutoresetMode.SAME_STEP}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         seed = check_seed(seed)

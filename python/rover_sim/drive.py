@@ -175,19 +175,11 @@ class DriveVectorEnv(RustVectorEnv):
         autoreset: str = "next-step",
         render_mode: str | None = None,
     ):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
-            raise TypeError(f"num_envs: expected an integer, got {type(num_envs).__name__}")
-        self._core = _native.DriveBatchCore(
-            int(num_envs),
-            autoreset=autoreset,
+        self._bind(
+            _native.DriveBatchCore, num_envs, autoreset, render_mode,
             **_drive_kwargs(world, action, control_hz, beams, patch, reward,
                             terminate_on_collision, time_limit, goal_radius, random_endpoints),
         )
-        self.num_envs = int(num_envs)
-        self.render_mode = render_mode
-        self._same_step = autoreset.replace("_", "-") == "same-step"
-        if self._same_step:
-            self.metadata = {**self.metadata, "autoreset_mode": AutoresetMode.SAME_STEP}
         dim = self._core.obs_dim
         low, high = _observation_bounds(dim, self._core.beams)
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)

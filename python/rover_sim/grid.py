@@ -155,18 +155,10 @@ class GridVectorEnv(RustVectorEnv):
         autoreset: str = "next-step",
         render_mode: str | None = None,
     ):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
-            raise TypeError(f"num_envs: expected an integer, got {type(num_envs).__name__}")
-        self._core = _native.GridBatchCore(
-            int(num_envs),
-            autoreset=autoreset,
+        self._bind(
+            _native.GridBatchCore, num_envs, autoreset, render_mode,
             **_grid_kwargs(world, encoding, reward, random_endpoints, max_steps, movers),
         )
-        self.num_envs = int(num_envs)
-        self.render_mode = render_mode
-        self._same_step = autoreset.replace("_", "-") == "same-step"
-        if self._same_step:
-            self.metadata = {**self.metadata, "autoreset_mode": AutoresetMode.SAME_STEP}
         dim = self._core.obs_dim
         self.single_observation_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
         self.single_action_space = spaces.Discrete(4)
