@@ -835,36 +835,46 @@ fn encode_egocentric(env: &GridEnv, k: usize, counts: u8, out: &mut [f32]) {
     let layer = k * k;
     let (cols, rows) = (grid.cols() as i32, grid.rows() as i32);
     let (blocked, seen) = (grid.blocked_flags(), &env.visited);
-    let goal_index = grid.index(g);
     // Row by row over the flat arrays: cells off the grid read as blocked and unvisited.
     let (outer, rest) = out.split_at_mut(layer);
     let (visits_out, goals_out) = rest.split_at_mut(layer);
     outer.fill(1.0);
-    visits_out[..layer].fill(0.0);
-    goals_out[..layer].fill(0.0);
-    let (c0, c1) = (
-        (a.col as i32 - half).max(0),
-        (a.col as i32 + half).min(cols - 1),
-    );
-    for (wr, r) in (a.row as i32 - half..=a.row as i32 + half).enumerate() {
-        if r < 0 || r >= rows || c0 > c1 {
+    visits_out.fill(0.0);
+    goals_out.fill(0.0);
+    let (a_col, a_row) = (a.col as i32, a.row as i32);
+    let (c0, c1) = ((a_col - half).max(0), (a_col + half).min(cols - 1));
+    let width = (c1 - c0 + 1).max(0) as usize;
+    for (wr, r) in (a_row - half..=a_row + half).enumerate() {
+        if r < 0 || r >= rows || width == 0 {
             continue;
         }
-        let row_start = r as usize * cols as usize;
-        let w0 = wr * k + (c0 - (a.col as i32 - half)) as usize;
-        for (j, i) in (row_start + c0 as usize..=row_start + c1 as usize).enumerate() {
-            outer[w0 + j] = blocked[i] as u8 as f32;
-            if seen[i] == env.episode {
-                visits_out[w0 + j] = if counts > 0 {
-                    f32::from(env.visits[i].min(counts)) / f32::from(counts)
-                } else {
-                    1.0
-                };
-            }
-            if i == goal_index {
-                goals_out[w0 + j] = 1.0;
-            }
+        // Whole rows as slices, so that the compiler drops the bounds checks and vectorises.
+        let from = r as usize * cols as usize + c0 as usize;
+        let w0 = wr * k + (c0 - (a_col - half)) as usize;
+        let window = w0..w0 + width;
+        for (o, b) in outer[window.clone()]
+            .iter_mut()
+            .zip(&blocked[from..from + width])
+        {
+            *o = *b as u8 as f32;
         }
+        let cells = seen[from..from + width]
+            .iter()
+            .zip(&env.visits[from..from + width]);
+        for (o, (s, v)) in visits_out[window].iter_mut().zip(cells) {
+            let value = if counts > 0 {
+                f32::from((*v).min(counts)) / f32::from(counts)
+            } else {
+                1.0
+            };
+            // A mask, not a branch: which cells were visited is what a branch mispredicts.
+            let mask = u32::from(*s == env.episode).wrapping_neg();
+            *o = f32::from_bits(value.to_bits() & mask);
+        }
+    }
+    let (gc, gr) = (g.col as i32 - (a_col - half), g.row as i32 - (a_row - half));
+    if (0..k as i32).contains(&gc) && (0..k as i32).contains(&gr) {
+        goals_out[gr as usize * k + gc as usize] = 1.0;
     }
     let base = 3 * layer;
     let (dx, dy) = (g.col as f32 - a.col as f32, g.row as f32 - a.row as f32);

@@ -6,7 +6,9 @@
 
 use std::sync::Mutex;
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -598,6 +600,14 @@ impl DriveBatchCore {
     }
 }
 
+/// An uninitialised `n x dim` array for a batch to fill: every environment writes its whole
+/// observation row in every reset and step (the crate's gym tests hold this), so zeroing it
+/// first would only cost time.
+fn rows_to_fill(py: Python<'_>, n: usize, dim: usize) -> Bound<'_, PyArray2<f32>> {
+    // SAFETY: the array is written in full before Python sees it.
+    unsafe { PyArray2::new(py, [n, dim], false) }
+}
+
 /// `(obs, infos)` of a batch reset: obs is `n x obs_dim`.
 fn batch_reset<'py, E>(
     py: Python<'py>,
@@ -608,11 +618,11 @@ where
     E: GymEnv,
     E::Info: ToColumns,
 {
-    let (n, dim) = (batch.len(), batch.obs_dim());
-    let mut obs = vec![0.0; n * dim];
-    let infos = py.detach(|| batch.reset(seed, &mut obs));
+    let obs = rows_to_fill(py, batch.len(), batch.obs_dim());
+    // SAFETY: `obs` is new, so nothing else reads or writes it while the batch fills it.
+    let rows = unsafe { obs.as_slice_mut()? };
+    let infos = py.detach(|| batch.reset(seed, rows));
     let infos = E::Info::columns(py, &infos.iter().collect::<Vec<_>>())?;
-    let obs = PyArray1::from_vec(py, obs).reshape([n, dim])?;
     Ok((obs, infos).into_pyobject(py)?.into_any())
 }
 
@@ -629,18 +639,21 @@ where
 {
     let (n, dim) = (batch.len(), batch.obs_dim());
     let same_step = batch.mode() == Autoreset::SameStep;
-    let mut obs = vec![0.0; n * dim];
-    let mut final_obs = vec![0.0; if same_step { n * dim } else { 0 }];
+    let obs = rows_to_fill(py, n, dim);
+    // Rows of episodes that did not end stay zero.
+    let final_obs = PyArray2::<f32>::zeros(py, [if same_step { n } else { 0 }, dim], false);
+    // SAFETY: both arrays are new, so nothing else reads or writes them during the step.
+    let (obs_rows, final_rows) = unsafe { (obs.as_slice_mut()?, final_obs.as_slice_mut()?) };
     let (mut rewards, mut terminated, mut truncated) =
         (vec![0.0; n], vec![false; n], vec![false; n]);
     let mut signal: Option<PyErr> = None;
     let result = py.detach(|| {
         let out = BatchStep {
-            obs: &mut obs,
+            obs: obs_rows,
             rewards: &mut rewards,
             terminated: &mut terminated,
             truncated: &mut truncated,
-            final_obs: same_step.then_some(&mut final_obs[..]),
+            final_obs: same_step.then_some(final_rows),
         };
         let mut interrupted = || match Python::attach(|py| py.check_signals()) {
             Ok(()) => false,
@@ -665,7 +678,6 @@ where
         "was_reset",
         PyArray1::from_iter(py, steps.iter().map(|s| s.was_reset)),
     )?;
-    let obs = PyArray1::from_vec(py, obs).reshape([n, dim])?;
     let rewards = PyArray1::from_vec(py, rewards);
     let terminated = PyArray1::from_vec(py, terminated);
     let truncated = PyArray1::from_vec(py, truncated);
@@ -677,12 +689,7 @@ where
         let finals = E::Info::columns(py, &ended)?;
         let has_final = steps.iter().map(|s| s.final_info.is_some());
         finals.set_item("_final", PyArray1::from_iter(py, has_final))?;
-        (
-            PyArray1::from_vec(py, final_obs)
-                .reshape([n, dim])?
-                .into_any(),
-            finals.into_any(),
-        )
+        (final_obs.into_any(), finals.into_any())
     } else {
         (py.None().into_bound(py), py.None().into_bound(py))
     };

@@ -305,4 +305,76 @@ mod tests {
             "every episode of at most 6 steps ended at least once"
         );
     }
+
+    /// Steps `batch` with every output row set to NaN first, and asserts that each reset and
+    /// step wrote its whole row: the Python extension hands these rows to NumPy unzeroed.
+    fn assert_rows_written<E: GymEnv + Send>(mut batch: Batch<E>, steps: usize) {
+        let (n, dim, adim) = (batch.len(), batch.obs_dim(), batch.action_dim());
+        let mut obs = vec![f32::NAN; n * dim];
+        batch.reset(Some(4), &mut obs);
+        assert!(
+            obs.iter().all(|x| x.is_finite()),
+            "a reset left a value unwritten"
+        );
+        let (mut rewards, mut term, mut trunc) = (vec![0.0; n], vec![false; n], vec![false; n]);
+        for t in 0..steps {
+            obs.fill(f32::NAN);
+            let actions: Vec<f32> = (0..n * adim)
+                .map(|i| if adim == 1 { ((t + i) % 4) as f32 } else { 0.7 })
+                .collect();
+            let out = BatchStep {
+                obs: &mut obs,
+                rewards: &mut rewards,
+                terminated: &mut term,
+                truncated: &mut trunc,
+                final_obs: None,
+            };
+            batch.step(&actions, out, &mut || false).unwrap();
+            assert!(
+                obs.iter().all(|x| x.is_finite()),
+                "step {t} left a value unwritten"
+            );
+        }
+    }
+
+    #[test]
+    fn every_reset_and_step_writes_the_whole_observation() {
+        use crate::env::Encoding;
+        use crate::gym::{DriveGym, DriveGymConfig};
+        let ego = |coarse, movers, counts| Encoding::Egocentric {
+            k: 5,
+            coarse,
+            movers,
+            counts,
+        };
+        let encodings = [
+            Encoding::Coordinates,
+            Encoding::OneHot,
+            Encoding::OneHotNeighbours,
+            Encoding::LocalPatch { k: 5 },
+            Encoding::WholeGrid,
+            ego(0, false, 0),
+            ego(3, true, 4),
+            Encoding::EgocentricGuided { k: 5 },
+        ];
+        let worlds = resolve_worlds("crossing.ron").unwrap();
+        for encoding in encodings {
+            let config = GridGymConfig {
+                encoding,
+                random_endpoints: 1.0,
+                max_steps: Some(9),
+                movers: true,
+                ..GridGymConfig::default()
+            };
+            let envs = (0..3).map(|_| GridGym::new(worlds.clone(), config).unwrap());
+            assert_rows_written(Batch::new(envs.collect(), Autoreset::NextStep), 30);
+        }
+        let config = DriveGymConfig {
+            patch: Some(5),
+            time_limit: Some(1.0),
+            ..DriveGymConfig::default()
+        };
+        let envs = (0..2).map(|_| DriveGym::new(worlds.clone(), config).unwrap());
+        assert_rows_written(Batch::new(envs.collect(), Autoreset::NextStep), 15);
+    }
 }
