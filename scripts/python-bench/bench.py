@@ -1,7 +1,15 @@
 """Steps per second of rover-sim's Python environments beside MiniGrid and IR-SIM, all with
 random actions from Python in this one process (no rendering). Prints a Markdown table.
 
-Usage: python bench.py [SECONDS]   (each row runs about SECONDS; default 3)
+Every row steps through a table of actions drawn at random before the clock starts, so that
+a row times its environment and not the drawing of actions (drawing a batch of 256 with
+NumPy costs about as much as ten steps of rover-sim's grid task).
+
+The rows take turns: ROUNDS rounds, each timing every row for about SECONDS, and a row's
+figure is its median over the rounds, so that a machine that speeds up or slows down during
+the run moves every row alike and leaves the ratios alone.
+
+Usage: python bench.py [SECONDS] [ROUNDS]   (defaults: 1 s, 5 rounds)
 """
 
 from __future__ import annotations
@@ -13,7 +21,8 @@ import time
 
 import numpy as np
 
-SECONDS = float(sys.argv[1]) if len(sys.argv) > 1 else 3.0
+SECONDS = float(sys.argv[1]) if len(sys.argv) > 1 else 1.0
+ROUNDS = int(sys.argv[2]) if len(sys.argv) > 2 else 5
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
@@ -33,17 +42,30 @@ def timed(step_batch, steps_per_call):
             return calls * steps_per_call / (now - start)
 
 
+def cycle(draw, size=1024):
+    """A function giving, call after call, `size` values of `draw()` drawn beforehand."""
+    table = [draw() for _ in range(size)]
+    state = {"i": 0}
+
+    def next_value():
+        state["i"] = (state["i"] + 1) % size
+        return table[state["i"]]
+
+    return next_value
+
+
 def single(env):
     env.reset(seed=0)
     space = env.action_space
     space.seed(0)
+    action = cycle(space.sample)
 
     def one():
-        _, _, term, trunc, _ = env.step(space.sample())
+        _, _, term, trunc, _ = env.step(action())
         if term or trunc:
             env.reset()
 
-    return timed(one, 1)
+    return lambda: timed(one, 1)
 
 
 def vector(venv):
@@ -51,16 +73,20 @@ def vector(venv):
     rng = np.random.default_rng(0)
     shape, discrete = venv.action_space.shape, hasattr(venv.single_action_space, "n")
 
-    def one():
-        actions = rng.integers(0, 4, shape) if discrete else rng.uniform(-1, 1, shape).astype(np.float32)
-        venv.step(actions)
+    def draw():
+        return rng.integers(0, 4, shape) if discrete else rng.uniform(-1, 1, shape).astype(np.float32)
 
-    return timed(one, venv.num_envs)
+    actions = cycle(draw, 64)
+
+    def one():
+        venv.step(actions())
+
+    return lambda: timed(one, venv.num_envs)
 
 
 def bare_call(env):
     core = env.unwrapped._core
-    return timed(lambda: core.obs_dim, 1)
+    return lambda: timed(lambda: core.obs_dim, 1)
 
 
 def irsim_rate():
@@ -73,15 +99,14 @@ def irsim_rate():
         env = irsim.make(os.path.join(HERE, "irsim-crossing.yaml"), display=False, headless=True,
                          log_level="ERROR")
     rng = np.random.default_rng(0)
+    action = cycle(lambda: np.array([[rng.uniform(0, 1.0)], [rng.uniform(-2.0, 2.0)]]))
 
     def one():
-        env.step(np.array([[rng.uniform(0, 1.0)], [rng.uniform(-2.0, 2.0)]]))
+        env.step(action())
         if env.done():
             env.reset()
 
-    rate = timed(one, 1)
-    env.end(0) if hasattr(env, "end") else None
-    return rate
+    return lambda: timed(one, 1)
 
 
 def cpu_model() -> str:
@@ -99,20 +124,19 @@ def main():
 
     rows = []
 
-    def row(name, what, rate):
-        rows.append((name, what, rate))
-        print(f"{name:<48} {rate:>14,.0f} steps/s", file=sys.stderr, flush=True)
+    def row(name, what, measure):
+        rows.append((name, what, measure))
 
     ego = {"kind": "egocentric", "k": 7}
     row("rover_sim GridEnv('simple'), one-hot", "1 env", single(rover_sim.GridEnv("simple")))
     row("rover_sim GridEnv('simple'), egocentric", "1 env", single(rover_sim.GridEnv("simple", encoding=ego)))
     row("bare call into the extension (a getter)", "calls/s", bare_call(rover_sim.GridEnv("simple")))
     for n in (1, 16, 256):
-        row(f"rover_sim GridVectorEnv({n}, 'simple'), egocentric", f"{n} envs",
+        row(f"rover_sim GridVectorEnv({n}, 'simple'), egocentric", f"{n} env" + ("s" if n > 1 else ""),
             vector(rover_sim.GridVectorEnv(n, "simple", encoding=ego)))
     row("rover_sim DriveEnv('crossing'), 10 Hz, 90 beams", "1 env", single(rover_sim.DriveEnv("crossing")))
     for n in (16, 64):
-        row(f"rover_sim DriveVectorEnv({n}, 'crossing'), 10 Hz, 90 beams", f"{n} envs",
+        row(f"rover_sim DriveVectorEnv({n}, 'crossing'), 10 Hz, 90 beams", f"{n} env" + ("s" if n > 1 else ""),
             vector(rover_sim.DriveVectorEnv(n, "crossing")))
     try:
         import minigrid  # noqa: F401
@@ -126,10 +150,18 @@ def main():
     except ImportError:
         print("ir-sim is not installed: its row is left out", file=sys.stderr)
 
+    rates = {name: [] for name, _, _ in rows}
+    for round_ in range(ROUNDS):
+        for name, _, measure in rows:
+            rates[name].append(measure())
+            print(f"round {round_ + 1}/{ROUNDS} {name:<60} {rates[name][-1]:>14,.0f} steps/s",
+                  file=sys.stderr, flush=True)
+    rows = [(name, what, float(np.median(rates[name]))) for name, what, _ in rows]
     grid_ref = next((r for n, _, r in rows if n.startswith("MiniGrid")), None)
     ir_ref = next((r for n, _, r in rows if n.startswith("IR-SIM")), None)
     print(f"Python {platform.python_version()}, {cpu_model()}, "
-          f"{os.cpu_count()} cores; random actions from Python; {SECONDS:.0f} s a row.\n")
+          f"{os.cpu_count()} cores; random actions drawn before the clock starts; "
+          f"the median of {ROUNDS} rounds of {SECONDS:g} s a row.\n")
     print("| environment | batch | steps/s | x MiniGrid Empty-8x8 | x IR-SIM |")
     print("|---|---|---|---|---|")
     for name, what, rate in rows:
