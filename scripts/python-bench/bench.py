@@ -101,10 +101,19 @@ def irsim_rate():
     rng = np.random.default_rng(0)
     action = cycle(lambda: np.array([[rng.uniform(0, 1.0)], [rng.uniform(-2.0, 2.0)]]))
 
+    # IR-SIM's world has no walls: a random walk leaves the 30 x 12 m field within a few
+    # hundred steps, and out there, with nothing for the lidar to hit, a step costs half as
+    # much. So an episode ends, as rover-sim's do, at the goal, at its time limit (1,000
+    # steps of 0.1 s) or when the robot leaves the field, and every step is timed on it.
+    steps = {"n": 0}
+
     def one():
         env.step(action())
-        if env.done():
+        steps["n"] += 1
+        x, y = env.robot.state[0, 0], env.robot.state[1, 0]
+        if env.done() or steps["n"] >= 1000 or not (0 <= x <= 30 and 0 <= y <= 12):
             env.reset()
+            steps["n"] = 0
 
     return lambda: timed(one, 1)
 
