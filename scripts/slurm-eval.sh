@@ -34,10 +34,20 @@ script="$(realpath "$0")"
 # Under sbatch the script runs from a spool copy: the repository is where it was submitted.
 cd "${SLURM_SUBMIT_DIR:-$(dirname "$0")/..}"
 
+usage() { sed -n '9,31p' "$script" | sed 's/^# \{0,1\}//'; }
 mode=task
-case "${1:-}" in submit | merge | local | task) mode="$1"; shift ;; esac
+case "${1:-}" in
+submit | merge | local | task) mode="$1"; shift ;;
+-h | --help) usage; exit 0 ;;
+-*) echo "slurm-eval.sh: unknown option: $1 (see --help)" >&2; exit 2 ;;
+esac
 out=runs/paper
 if [[ $# -gt 0 && "$1" != -- ]]; then out="$1"; shift; fi
+# An empty OUT would put the shards at /shard-k; a dash is an option given in the wrong place.
+case "$out" in
+"") echo "slurm-eval.sh: OUT is empty (give a folder, e.g. runs/paper)" >&2; exit 2 ;;
+-*) echo "slurm-eval.sh: OUT '$out' looks like an option (see --help)" >&2; exit 2 ;;
+esac
 sbatch_extra=()
 if [[ "${1:-}" == -- ]]; then
     shift
@@ -48,6 +58,10 @@ elif [[ $# -gt 0 ]]; then
     exit 2
 fi
 tasks="${SLURM_ARRAY_TASK_COUNT:-${TASKS:-8}}"
+if ! [[ "$tasks" =~ ^[1-9][0-9]{0,3}$ ]]; then
+    echo "slurm-eval.sh: TASKS is a number of array tasks from 1 to 9999, not '$tasks'" >&2
+    exit 2
+fi
 binary="${ROVER_SIM:-${CARGO_TARGET_DIR:-target}/release/rover-sim}"
 
 build() {
@@ -102,7 +116,13 @@ submit)
     build
     submit
     ;;
-task) run_task "${SLURM_ARRAY_TASK_ID:?task mode runs as a Slurm array task (or use: local)}" ;;
+task)
+    if [[ -z "${SLURM_ARRAY_TASK_ID:-}" ]]; then
+        echo "slurm-eval.sh: task mode runs as a Slurm array task; here, use submit or local (see --help)" >&2
+        exit 2
+    fi
+    run_task "$SLURM_ARRAY_TASK_ID"
+    ;;
 merge) merge ;;
 local)
     build

@@ -249,6 +249,29 @@ pub enum RunDirError {
     Json(#[from] serde_json::Error),
 }
 
+/// Why an output folder could not be locked ([`crate::out_lock::OutLock`]).
+#[derive(Debug, thiserror::Error)]
+pub enum OutLockError {
+    /// Another process holds the lock.
+    #[error(
+        "another rover-sim is writing into {} (it holds {}/.rover-sim.lock); wait for it to finish or choose another --out",
+        out.display(),
+        out.display()
+    )]
+    Held {
+        /// The output folder.
+        out: PathBuf,
+    },
+    /// The lock file could not be made or locked.
+    #[error("cannot lock {}: {cause}", path.display())]
+    Io {
+        /// The lock file.
+        path: PathBuf,
+        /// The cause.
+        cause: std::io::Error,
+    },
+}
+
 /// A command stopped by Ctrl-C or SIGTERM after keeping what had finished (exit code 130).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

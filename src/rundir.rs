@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::atomic_write::write_atomically;
+use crate::atomic_write::{create_folder, write_atomically};
 use crate::error::RunDirError;
 use crate::report::Report;
 use crate::rl::{EpisodeRecord, Policy, TrainOutcome};
@@ -52,6 +52,42 @@ impl RunDir {
         &self.path
     }
 
+    /// Checks, before any training, that the run can be written: the output folder exists or
+    /// can be created and takes a file, and the run folder, if there, is a folder and no
+    /// symbolic link.
+    pub fn check_writable(&self) -> Result<(), RunDirError> {
+        let out = crate::atomic_write::folder_of(&self.path);
+        let failed = |path: &Path, cause| RunDirError::CreateFolder {
+            path: path.to_path_buf(),
+            cause,
+        };
+        // The output folder may be a link the user chose; what is inside it may not.
+        if out.exists() && !out.is_dir() {
+            let cause = std::io::Error::other("it exists and is not a folder");
+            return Err(failed(out, cause));
+        }
+        std::fs::create_dir_all(out).map_err(|cause| failed(out, cause))?;
+        let (_, probe) = crate::atomic_write::create_temporary(&out.join("probe"))
+            .map_err(|cause| failed(out, cause))?;
+        let _ = std::fs::remove_file(probe);
+        match std::fs::symlink_metadata(&self.path) {
+            Ok(meta) if meta.file_type().is_symlink() => Err(failed(
+                &self.path,
+                std::io::Error::other("it is a symbolic link; refusing to write through it"),
+            )),
+            Ok(meta) if !meta.is_dir() => Err(failed(
+                &self.path,
+                std::io::Error::other("it exists and is not a folder"),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// Whether the folder is a symbolic link (never read or written through).
+    pub fn is_link(&self) -> bool {
+        std::fs::symlink_metadata(&self.path).is_ok_and(|m| m.file_type().is_symlink())
+    }
+
     /// Writes the run's files; `grid` (cols, rows) and `world` go into the policy's metadata.
     pub fn write(
         &self,
@@ -83,7 +119,7 @@ impl RunDir {
         grid: (usize, usize),
         world: &str,
     ) -> Result<(), RunDirError> {
-        std::fs::create_dir_all(&self.path).map_err(|cause| RunDirError::CreateFolder {
+        create_folder(&self.path).map_err(|cause| RunDirError::CreateFolder {
             path: self.path.clone(),
             cause,
         })?;
@@ -110,7 +146,7 @@ impl RunDir {
     /// The report of a finished run (report.json is the last file a run writes; every other
     /// file must be there and whole), or `None` when the folder holds no finished run.
     pub fn finished_report(&self) -> Option<Report> {
-        if !RUN_FILES.iter().all(|f| self.path.join(f).is_file()) {
+        if self.is_link() || !RUN_FILES.iter().all(|f| self.path.join(f).is_file()) {
             return None;
         }
         let text = std::fs::read_to_string(self.path.join("report.json")).ok()?;

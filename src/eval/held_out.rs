@@ -81,12 +81,22 @@ pub struct HeldOutRun {
 impl HeldOut {
     /// Builds every world, trains every run, scores and writes the outputs.
     pub fn run(&self) -> Result<Vec<HeldOutRun>> {
+        let max = super::sweep::MAX_SEEDS;
+        if !(1..=max).contains(&self.seeds) {
+            bail!("--seeds {}: must be between 1 and {max}", self.seeds);
+        }
         let train_names = expand_world_set(&self.train).map_err(anyhow::Error::msg)?;
         let bar = &self.progress;
         if let Some(warning) = test_seed_warning(&train_names) {
             say(bar, format!("rover-sim: warning: {warning}"));
         }
         let train_label = set_label(&self.train);
+        // Every output is checked before any world is built.
+        for config in &self.configs {
+            for seed in 1..=self.seeds {
+                RunDir::under(&self.out, &train_label, &config.algo, seed)?.check_writable()?;
+            }
+        }
         // Every name is checked before any world is built.
         let mut test_names = Vec::new();
         for names in &self.tests {

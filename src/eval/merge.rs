@@ -10,16 +10,18 @@ use anyhow::{Context, Result, bail};
 use super::Shard;
 use super::results::{Results, RunKey};
 use super::sweep::write_outputs;
-use crate::atomic_write::write_atomically;
+use crate::atomic_write::{create_folder, write_atomically};
 use crate::report::Report;
 
-/// Merges the shard folders `dirs` into `out` (which may be one of them) and returns the
-/// merged results. Refuses shards of different sweeps, missing or repeated shards, and
-/// shards whose runs do not match their slice.
+/// Merges the shard folders `dirs` into `out` (which may hold them, but not be or lie inside
+/// one: the merge would replace that shard's results) and returns the merged results.
+/// Refuses shards of different sweeps, missing or repeated shards, and shards whose runs do
+/// not match their slice.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
     let Some(first_dir) = dirs.first() else {
         bail!("eval merge: no folders given (eval merge DIR... --out DIR)");
     };
+    check_out_outside(dirs, out)?;
     let shards: Vec<Results> = dirs
         .iter()
         .map(|d| Results::load(d))
@@ -120,6 +122,30 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
     Ok(results)
 }
 
+/// Refuses an `out` that is one of the shard folders `dirs` or lies inside one.
+fn check_out_outside(dirs: &[PathBuf], out: &Path) -> Result<()> {
+    // `out` may not exist yet: its nearest existing ancestor decides.
+    let resolved = out
+        .ancestors()
+        .find_map(|a| a.canonicalize().ok().map(|c| (a, c)))
+        .map(|(a, c)| c.join(out.strip_prefix(a).unwrap_or(Path::new(""))));
+    let Some(resolved) = resolved else {
+        return Ok(());
+    };
+    for dir in dirs {
+        if let Ok(input) = dir.canonicalize()
+            && resolved.starts_with(&input)
+        {
+            bail!(
+                "eval merge: --out {} is inside the shard folder {}; the merge would replace its results (choose another --out)",
+                out.display(),
+                dir.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Copies the files of one run folder (each atomically); nothing to do when both are the same.
 fn copy_run_dir(from: &Path, to: &Path) -> Result<()> {
     let same = match (from.canonicalize(), to.canonicalize()) {
@@ -129,9 +155,15 @@ fn copy_run_dir(from: &Path, to: &Path) -> Result<()> {
     if same {
         return Ok(());
     }
+    if std::fs::symlink_metadata(from).is_ok_and(|m| m.file_type().is_symlink()) {
+        bail!(
+            "{} is a symbolic link; refusing to read a run through it",
+            from.display()
+        );
+    }
     let entries = std::fs::read_dir(from)
         .with_context(|| format!("cannot read run folder {}", from.display()))?;
-    std::fs::create_dir_all(to).with_context(|| format!("cannot create {}", to.display()))?;
+    create_folder(to).with_context(|| format!("cannot create {}", to.display()))?;
     for entry in entries {
         let entry = entry?;
         if !entry.file_type()?.is_file() {

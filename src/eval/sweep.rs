@@ -164,8 +164,12 @@ impl Sweep {
             .num_threads(options.jobs)
             .build()
             .context("cannot start the worker threads")?;
-        std::fs::create_dir_all(&options.out)
-            .with_context(|| format!("cannot create {}", options.out.display()))?;
+        // Every run folder is checked before the first run trains.
+        for key in &keys {
+            let (world, _) = &self.worlds[key.world];
+            let algo = &self.configs[key.algo].algo;
+            RunDir::under(&options.out, &world.name, algo, key.seed)?.check_writable()?;
+        }
         let total_runs = self.header.run_keys().len();
         eprintln!(
             "rover-sim eval: {} of {total_runs} runs (shard {}) on {} threads into {}",

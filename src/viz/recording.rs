@@ -11,7 +11,7 @@ use anyhow::{Context, Result, bail};
 use rerun::sink::SinkFlushError;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
-use crate::atomic_write::{check_target, folder_of, temporary_path};
+use crate::atomic_write::{check_target, create_temporary, folder_of};
 use crate::error::Interrupted;
 
 /// Where the Rerun log goes.
@@ -88,7 +88,10 @@ impl Recording {
                     .and_then(|n| n.to_str())
                     .with_context(|| format!("{}: not a file name", path.display()))?;
                 check_target(path)?;
-                let tmp = temporary_path(path);
+                // Created exclusively here (no planted link is followed); the stream then
+                // writes the file it names.
+                let (_, tmp) = create_temporary(path)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
                 let pending = PendingFile {
                     tmp: tmp.clone(),
                     path: path.clone(),

@@ -211,7 +211,10 @@ fn a_file_where_a_folder_should_be_and_a_device_as_output_are_refused() {
     let left: Vec<_> = std::fs::read_dir("/dev")
         .unwrap()
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with(".null.tmp"))
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with(".null.") && name.ends_with(".tmp")
+        })
         .collect();
     assert!(left.is_empty(), "temporary files left in /dev: {left:?}");
 }

@@ -5,6 +5,7 @@ mod eval;
 mod failures;
 mod generalise;
 mod grid_figures;
+mod hostile;
 mod planners;
 mod rerun_logs;
 

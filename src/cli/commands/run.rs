@@ -44,6 +44,10 @@ struct RunJson<'a> {
 /// `rover-sim run`: validate, run, print the report (text, or JSON with `--json`).
 pub fn main_job(args: &RunArgs) -> Result<()> {
     let config = MainJob::from_args(args)?;
+    let _lock = match &config.out {
+        Some(out) => Some(crate::out_lock::OutLock::acquire(out)?),
+        None => None,
+    };
     let outcome = execute_main_job(&config)?;
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -91,6 +95,11 @@ pub fn execute_main_job(config: &MainJob) -> Result<MainJobOutcome> {
     let mut driven_policy = None;
     let (planner, planners, was_interrupted) = match &config.planners {
         PlannerSource::Train(configs) => {
+            if let Some(out) = &config.out {
+                for c in configs {
+                    RunDir::under(out, &world.name, &c.algo, config.seed)?.check_writable()?;
+                }
+            }
             let trained = train_all(rec, config, configs)?;
             let interrupted_now = trained.iter().any(|(t, _)| t.outcome.stopped_early);
             if let Some(out) = &config.out {

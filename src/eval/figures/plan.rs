@@ -64,7 +64,8 @@ pub fn write_figures(out: &Path, results: &Results, curves: &[Curves]) -> Result
 /// Draws `planned` into `out/figures/` and returns their notes.
 pub fn draw_all(out: &Path, planned: Vec<Planned>) -> Result<Vec<FigureNote>> {
     let dir = out.join("figures");
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    crate::atomic_write::create_folder(&dir)
+        .with_context(|| format!("cannot create {}", dir.display()))?;
     for p in &planned {
         let png = out.join(&p.note.file);
         match &p.layout {

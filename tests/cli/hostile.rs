@@ -1,0 +1,241 @@
+//! Hostile input, round two, through the real binary: links planted in output folders, a
+//! second writer in the same folder, a merge into its own input, the Slurm script's arguments,
+//! inputs that are not regular files, and options without bounds.
+
+use std::path::Path;
+use std::process::Command;
+
+use super::{assert_refused, repo, rover_sim, spawn_rover_sim, stderr};
+
+fn s(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn a_run_folder_that_is_a_link_is_refused_before_training_and_its_target_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, elsewhere) = (dir.path().join("o"), dir.path().join("v"));
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    std::fs::write(elsewhere.join("report.json"), b"someone else's").unwrap();
+    std::os::unix::fs::symlink(&elsewhere, out.join("tiny__dqn__1")).unwrap();
+    let train = [
+        "train",
+        "--world",
+        "tiny",
+        "--algo",
+        "dqn",
+        "--episodes",
+        "20",
+        "--out",
+        s(&out),
+    ];
+    assert_refused(&train, "symbolic link");
+    let eval = [
+        "eval",
+        "--world",
+        "tiny",
+        "--algo",
+        "dqn",
+        "--seeds",
+        "1",
+        "--episodes",
+        "20",
+        "--out",
+        s(&out),
+        "--resume",
+    ];
+    assert_refused(&eval, "symbolic link");
+    let names: Vec<_> = std::fs::read_dir(&elsewhere).unwrap().flatten().collect();
+    assert_eq!(names.len(), 1, "nothing written through the link");
+    assert_eq!(
+        std::fs::read(elsewhere.join("report.json")).unwrap(),
+        b"someone else's"
+    );
+}
+
+#[test]
+fn an_output_that_is_a_link_is_refused_and_its_target_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let victim = dir.path().join("victim.txt");
+    std::fs::write(&victim, b"keep").unwrap();
+    let link = dir.path().join("x.ron");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    assert_refused(&["gen", "rocks", "--out", s(&link)], "not a regular file");
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+}
+
+#[test]
+fn a_file_as_the_output_folder_is_refused_before_any_training() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("f");
+    std::fs::write(&file, b"").unwrap();
+    // A budget that would train for hours: the refusal has to come before it.
+    assert_refused(
+        &[
+            "train",
+            "--world",
+            "complex",
+            "--algo",
+            "iddqn",
+            "--episodes",
+            "100000000",
+            "--out",
+            s(&file),
+        ],
+        "not a folder",
+    );
+}
+
+#[test]
+fn a_second_writer_into_one_output_folder_is_refused_while_the_first_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shared");
+    let first = spawn_rover_sim(&[
+        "eval",
+        "--world",
+        "complex",
+        "--algo",
+        "iddqn",
+        "--seeds",
+        "2",
+        "--jobs",
+        "1",
+        "--out",
+        s(&out),
+    ]);
+    // Wait until the first holds the lock (its first line says it started its runs).
+    let lock = out.join(".rover-sim.lock");
+    for _ in 0..200 {
+        if lock.exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(25));
+    }
+    let second = [
+        "eval",
+        "--world",
+        "tiny",
+        "--algo",
+        "dqn",
+        "--seeds",
+        "1",
+        "--episodes",
+        "5",
+        "--out",
+        s(&out),
+    ];
+    let refused = rover_sim(&second);
+    let kill = Command::new("kill")
+        .args(["-INT", &first.id().to_string()])
+        .status();
+    let first_out = first.wait_with_output().unwrap();
+    assert!(kill.unwrap().success());
+    assert_eq!(refused.status.code(), Some(2), "{}", stderr(&refused));
+    assert!(
+        stderr(&refused).contains("another rover-sim"),
+        "{}",
+        stderr(&refused)
+    );
+    assert_eq!(first_out.status.code(), Some(130), "{}", stderr(&first_out));
+    // Once the first is gone the folder is free again.
+    let after = rover_sim(&second);
+    assert!(after.status.success(), "{}", stderr(&after));
+}
+
+#[test]
+fn a_merge_into_one_of_its_shards_is_refused_and_the_shard_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = |k: &str| dir.path().join(format!("a{k}"));
+    for k in ["1", "2"] {
+        let out = rover_sim(&[
+            "eval",
+            "--world",
+            "tiny",
+            "--algo",
+            "dqn",
+            "--seeds",
+            "2",
+            "--episodes",
+            "10",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            s(&shard(k)),
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let before = std::fs::read(shard("1").join("results.json")).unwrap();
+    for into in [shard("1"), shard("1").join("inner")] {
+        assert_refused(
+            &[
+                "eval",
+                "merge",
+                s(&shard("1")),
+                s(&shard("2")),
+                "--out",
+                s(&into),
+            ],
+            "inside the shard folder",
+        );
+    }
+    assert_eq!(
+        std::fs::read(shard("1").join("results.json")).unwrap(),
+        before
+    );
+    let merged = dir.path().join("merged");
+    let out = rover_sim(&[
+        "eval",
+        "merge",
+        s(&shard("1")),
+        s(&shard("2")),
+        "--out",
+        s(&merged),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+/// Runs the Slurm script (no Slurm needed for these) and returns (exit code, stderr).
+fn slurm_script(args: &[&str], tasks: Option<&str>) -> (Option<i32>, String) {
+    let mut command = Command::new("bash");
+    command
+        .arg(repo("scripts/slurm-eval.sh"))
+        .args(args)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env("ROVER_SIM", "/bin/false");
+    if let Some(t) = tasks {
+        command.env("TASKS", t);
+    }
+    let out = command.output().unwrap();
+    (out.status.code(), stderr(&out))
+}
+
+#[test]
+fn the_slurm_script_refuses_an_empty_out_and_bad_arguments_and_helps() {
+    let (code, err) = slurm_script(&["local", ""], None);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("OUT is empty"), "{err}");
+    for bad in ["-h-not", "--bogus"] {
+        let (code, err) = slurm_script(&[bad], None);
+        assert_eq!(code, Some(2), "{bad}: {err}");
+    }
+    let (code, err) = slurm_script(&["local", "runs/x"], Some("abc"));
+    assert_eq!(code, Some(2));
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    let (code, err) = slurm_script(&[], None);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("Slurm array task"), "{err}");
+    let help = Command::new("bash")
+        .arg(repo("scripts/slurm-eval.sh"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).contains("slurm-eval.sh submit"));
+}
