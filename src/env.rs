@@ -603,6 +603,11 @@ pub enum Encoding {
     },
 }
 
+/// The largest patch side of a patch encoding.
+pub const MAX_PATCH_SIDE: usize = 63;
+/// The largest coarse view of [`Encoding::Egocentric`] (blocks per side).
+pub const MAX_COARSE: usize = 15;
+
 impl Encoding {
     /// Whether the input shows the grid's blocked cells around the agent, so that a policy
     /// reacts to cells blocked after training (the closed loop's observed cells). A one-hot
@@ -642,6 +647,25 @@ impl Encoding {
             | Encoding::EgocentricGuided { k } => Some(k),
             _ => None,
         }
+    }
+
+    /// What is wrong with this encoding's sizes, if anything, as (field, rule): a patch side
+    /// must be odd and at most [`MAX_PATCH_SIDE`], a coarse view 0 or odd and at most
+    /// [`MAX_COARSE`] (an even one has no middle block; a huge one no memory to fit in).
+    pub fn problem(self) -> Option<(&'static str, String)> {
+        if let Some(k) = self.patch_side()
+            && (k % 2 == 0 || k > MAX_PATCH_SIDE)
+        {
+            let rule = format!("must be odd and at most {MAX_PATCH_SIDE}, got {k}");
+            return Some(("encoding.k", rule));
+        }
+        if let Encoding::Egocentric { coarse, .. } = self
+            && ((coarse % 2 == 0 && coarse != 0) || coarse > MAX_COARSE)
+        {
+            let rule = format!("must be 0 or odd and at most {MAX_COARSE}, got {coarse}");
+            return Some(("encoding.coarse", rule));
+        }
+        None
     }
 
     /// Number of inputs for a grid of `cols x rows`.

@@ -2,7 +2,8 @@
 //!
 //! Each module imports only the ones before it in this order (`scripts/check-imports.py`
 //! checks it, and that no two files of one folder import each other both ways):
-//! [`error`], [`atomic_write`] and [`out_lock`] (how outputs are written) and [`world`] (RON files) -> [`grid`] (occupancy, A*, the [`grid::Task`]) ->
+//! [`error`], [`input_file`] (how inputs are read), [`atomic_write`] and [`out_lock`] (how
+//! outputs are written) and [`world`] (RON files) -> [`grid`] (occupancy, A*, the [`grid::Task`]) ->
 //! [`generate`] (seeded worlds and every world name) and [`sim`] (rapier2d, the lidar, the
 //! closed loop, the grid task's movers) -> [`env`] (the grid task as an environment) ->
 //! [`rl`] (the planners) -> [`report`], [`plan`] (paths, the drive pipeline) and [`rundir`]
@@ -18,6 +19,7 @@ pub mod eval;
 pub mod generate;
 pub mod grid;
 pub mod gym;
+pub mod input_file;
 pub mod out_lock;
 pub mod palette;
 pub mod plan;

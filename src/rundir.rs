@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::atomic_write::{create_folder, write_atomically};
 use crate::error::RunDirError;
+use crate::input_file::{MAX_RUN_FILE_BYTES, read_regular_text};
 use crate::report::Report;
 use crate::rl::{EpisodeRecord, Policy, TrainOutcome};
 use crate::world::is_plain_name;
@@ -149,10 +150,11 @@ impl RunDir {
         if self.is_link() || !RUN_FILES.iter().all(|f| self.path.join(f).is_file()) {
             return None;
         }
-        let text = std::fs::read_to_string(self.path.join("report.json")).ok()?;
+        let read = |file| read_regular_text(&self.path.join(file), MAX_RUN_FILE_BYTES).ok();
+        let text = read("report.json")?;
         let report: Report = serde_json::from_str(&text).ok()?;
         // The other files must be whole too: one row per episode, a policy that loads.
-        let episodes = std::fs::read_to_string(self.path.join("episodes.csv")).ok()?;
+        let episodes = read("episodes.csv")?;
         let rows = episodes.lines().count().saturating_sub(1);
         let complete = report.planner.as_ref().is_some_and(|p| p.episodes == rows)
             && Policy::load(&self.path.join("policy.safetensors")).is_ok();

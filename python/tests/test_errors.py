@@ -31,7 +31,7 @@ def test_a_broken_world_file_names_the_line(tmp_path):
     "kwargs, message",
     [
         (dict(encoding="two-hot"), "encoding: `two-hot` is not an encoding"),
-        (dict(encoding={"kind": "egocentric", "k": 4}), "encoding: the patch side k must be odd"),
+        (dict(encoding={"kind": "egocentric", "k": 4}), "encoding: encoding.k must be odd"),
         (dict(reward="fastest"), "reward: `fastest` is not a reward preset"),
         (dict(random_endpoints=1.5), r"random_endpoints: must be in \[0, 1\], got 1.5"),
         (dict(max_steps=0), "max_steps: must be between 1"),

@@ -1,6 +1,7 @@
 //! `Curves`: each run's per-episode series, read back from its `episodes.csv`, and
 //! [`MeanCurve`], the one rule by which the figures and `curves.rrd` average them over runs.
 
+use crate::input_file::{MAX_RUN_FILE_BYTES, read_regular_text};
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow};
@@ -46,7 +47,7 @@ impl Curves {
     /// Reads `run_dir/episodes.csv`.
     pub fn load(run_dir: &Path) -> Result<Curves> {
         let path = run_dir.join("episodes.csv");
-        let text = std::fs::read_to_string(&path)
+        let text = read_regular_text(&path, MAX_RUN_FILE_BYTES)
             .with_context(|| format!("cannot read {}", path.display()))?;
         Curves::from_episodes_csv(&text).with_context(|| path.display().to_string())
     }

@@ -11,6 +11,7 @@ use super::Shard;
 use super::results::{Results, RunKey};
 use super::sweep::write_outputs;
 use crate::atomic_write::{create_folder, write_atomically};
+use crate::input_file::MAX_RUN_FILE_BYTES;
 use crate::report::Report;
 
 /// Merges the shard folders `dirs` into `out` (which may hold them, but not be or lie inside
@@ -174,7 +175,7 @@ fn copy_run_dir(from: &Path, to: &Path) -> Result<()> {
         if name.to_string_lossy().starts_with('.') {
             continue;
         }
-        let bytes = std::fs::read(entry.path())
+        let bytes = crate::input_file::read_regular(&entry.path(), MAX_RUN_FILE_BYTES)
             .with_context(|| format!("cannot read {}", entry.path().display()))?;
         write_atomically(&to.join(&name), &bytes)?;
     }

@@ -11,7 +11,7 @@ pub use recordings::{CURVES_RRD, RUN_RRD};
 pub use results::{BaselineDrive, LearnerFlags, Results, RunKey, SweepHeader, WorldMap};
 pub use shard::{Shard, ShardError};
 pub use spread::Spread;
-pub use sweep::{MAX_JOBS, Sweep, SweepOptions, parse_algos, write_outputs};
+pub use sweep::{MAX_JOBS, MAX_SEEDS, Sweep, SweepOptions, parse_algos, write_outputs};
 pub use tables::{AlgoSummary, tables_markdown};
 
 mod curves;

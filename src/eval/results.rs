@@ -2,6 +2,7 @@
 //! run, docs/report.md) and its flat view `runs.csv`. The tables and figures are drawn from these
 //! same structs, so what a table says can always be recomputed from `results.json`.
 
+use crate::input_file::{MAX_RUN_FILE_BYTES, read_regular_text};
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -188,7 +189,7 @@ impl Results {
     /// Reads `DIR/results.json`.
     pub fn load(dir: &Path) -> Result<Results> {
         let path = dir.join("results.json");
-        let text = std::fs::read_to_string(&path).with_context(|| {
+        let text = read_regular_text(&path, MAX_RUN_FILE_BYTES).with_context(|| {
             format!(
                 "{}: cannot read results.json (not an eval output folder?)",
                 dir.display()

@@ -143,21 +143,8 @@ fn check_config(worlds: &[GymWorld], config: &GridGymConfig) -> Result<(), GymEr
             format!("must be between 1 and {MAX_STEP_CAP}, got {cap}"),
         );
     }
-    if let Some(k) = config.encoding.patch_side()
-        && (k % 2 == 0 || !(1..=63).contains(&k))
-    {
-        return bad(
-            "encoding",
-            format!("the patch side k must be odd and at most 63, got {k}"),
-        );
-    }
-    if let Encoding::Egocentric { coarse, .. } = config.encoding
-        && (coarse % 2 == 0 && coarse != 0 || coarse > 15)
-    {
-        return bad(
-            "encoding",
-            format!("coarse must be 0 or odd and at most 15, got {coarse}"),
-        );
+    if let Some((field, rule)) = config.encoding.problem() {
+        return bad("encoding", format!("{field} {rule}"));
     }
     let size = first.task.grid_size();
     if !config.encoding.size_independent()

@@ -478,16 +478,8 @@ impl LearnerConfig {
                 return bad("loss.sign", &format!("must be 1 or -1, got {sign}"));
             }
         }
-        if let Some(k) = self.encoding.patch_side()
-            && (k % 2 == 0 || k > LIMITS.patch_side)
-        {
-            return bad(
-                "encoding.k",
-                &format!(
-                    "local patch side must be odd and at most {}",
-                    LIMITS.patch_side
-                ),
-            );
+        if let Some((field, rule)) = self.encoding.problem() {
+            return bad(field, &rule);
         }
         Ok(())
     }
@@ -531,8 +523,6 @@ pub struct Limits {
     pub hidden_layers: usize,
     /// Width of a hidden layer.
     pub hidden_width: usize,
-    /// Side of the local-patch encoding.
-    pub patch_side: usize,
 }
 
 /// The limits every config is checked against.
@@ -543,7 +533,6 @@ pub const LIMITS: Limits = Limits {
     n_step: 1_000,
     hidden_layers: 16,
     hidden_width: 8_192,
-    patch_side: 63,
 };
 
 /// A learner setting outside what training accepts.

@@ -243,9 +243,11 @@ impl Policy {
                 why: format!("{size} bytes, more than the {MAX_POLICY_FILE_BYTES}-byte limit"),
             });
         }
-        let bytes = std::fs::read(path).map_err(|e| PolicyError::Io {
-            path: path.to_path_buf(),
-            cause: e,
+        let bytes = crate::input_file::read_regular(path, MAX_POLICY_FILE_BYTES).map_err(|e| {
+            PolicyError::Io {
+                path: path.to_path_buf(),
+                cause: e,
+            }
         })?;
         let corrupt = |why: String| PolicyError::Corrupt {
             path: path.to_path_buf(),
@@ -394,6 +396,16 @@ mod tests {
             err.contains("corrupt policy file") && err.contains("encoding.k"),
             "{err}"
         );
+        // An even coarse view once panicked `plan` and `drive` (no middle block to index).
+        policy.config.encoding = crate::env::Encoding::Egocentric {
+            k: 9,
+            coarse: 2,
+            movers: false,
+            counts: 0,
+        };
+        policy.save(&file, task.grid_size(), "tiny").unwrap();
+        let err = Policy::load(&file).unwrap_err().to_string();
+        assert!(err.contains("encoding.coarse"), "{err}");
         let (policy, _) = tiny_policy();
         policy.save(&file, (1, 2000), "tiny").unwrap();
         let err = Policy::load(&file).unwrap_err().to_string();

@@ -131,30 +131,25 @@ impl Default for NavigatorConfig {
 impl NavigatorConfig {
     /// Every setting in its range, or which one is not.
     pub fn validate(&self) -> Result<(), String> {
-        let positive = [
-            ("move_time_factor", self.move_time_factor),
-            ("replan_every_s", self.replan_every_s),
-            ("turn_rate", self.turn_rate),
-            ("cluster_gap", self.cluster_gap),
+        // Each bound keeps the work of a drive bounded: a turn rate near zero makes every
+        // move's predicted duration, and with it the space-time search, unbounded.
+        let ranges = [
+            ("move_time_factor", self.move_time_factor, 0.1, 10.0),
+            ("replan_every_s", self.replan_every_s, 0.05, 3600.0),
+            ("turn_rate", self.turn_rate, 0.1, 50.0),
+            ("cluster_gap", self.cluster_gap, 0.01, 10.0),
+            ("memory_s", self.memory_s, 0.0, 60.0),
+            ("dynamic_tolerance", self.dynamic_tolerance, 0.0, 10.0),
+            ("time_slack_steps", self.time_slack_steps, 0.0, 8.0),
+            ("stop_distance", self.stop_distance, 0.0, 20.0),
+            ("slow_distance", self.slow_distance, 0.0, 20.0),
+            ("track_margin", self.track_margin, 0.0, 10.0),
+            ("threat_distance", self.threat_distance, 0.0, 20.0),
+            ("patience_s", self.patience_s, 0.0, 3600.0),
         ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be a positive number, got {v}"));
-            }
-        }
-        let non_negative = [
-            ("memory_s", self.memory_s),
-            ("dynamic_tolerance", self.dynamic_tolerance),
-            ("time_slack_steps", self.time_slack_steps),
-            ("stop_distance", self.stop_distance),
-            ("slow_distance", self.slow_distance),
-            ("track_margin", self.track_margin),
-            ("threat_distance", self.threat_distance),
-            ("patience_s", self.patience_s),
-        ];
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be zero or positive, got {v}"));
+        for (name, v, min, max) in ranges {
+            if !(v.is_finite() && (min..=max).contains(&v)) {
+                return Err(format!("{name} must be between {min} and {max}, got {v}"));
             }
         }
         if !(0.0..=1.0).contains(&self.slow_factor) {

@@ -40,7 +40,8 @@ impl World {
                 limit: MAX_WORLD_FILE_BYTES,
             }));
         }
-        let bytes = std::fs::read(path).map_err(|e| fail(WorldProblem::Io(e)))?;
+        let bytes = crate::input_file::read_regular(path, MAX_WORLD_FILE_BYTES)
+            .map_err(|e| fail(WorldProblem::Io(e)))?;
         let text = std::str::from_utf8(&bytes)
             .map_err(|e| fail(WorldProblem::NotText(e.valid_up_to())))?;
         // Editors on Windows may start a UTF-8 file with a byte-order mark; it is not RON.

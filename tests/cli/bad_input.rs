@@ -451,7 +451,7 @@ fn bad_closed_loop_settings_are_one_line_errors() {
         ("horizon=8", "--nav horizon=8: unknown setting `horizon`"),
         (
             "move_time_factor=0",
-            "--nav: move_time_factor must be a positive number, got 0",
+            "--nav: move_time_factor must be between 0.1 and 10, got 0",
         ),
         ("horizon_steps=-1", "--nav: invalid value"),
         ("slow_factor", "--nav slow_factor: expected KEY=JSON"),
@@ -461,7 +461,16 @@ fn bad_closed_loop_settings_are_one_line_errors() {
         ),
         (
             "patience_s=-1",
-            "--nav: patience_s must be zero or positive, got -1",
+            "--nav: patience_s must be between 0 and 3600, got -1",
+        ),
+        // Values that once made a drive run for minutes.
+        (
+            "turn_rate=1e-30",
+            "--nav: turn_rate must be between 0.1 and 50, got 0.000",
+        ),
+        (
+            "time_slack_steps=1e5",
+            "--nav: time_slack_steps must be between 0 and 8, got 100000",
         ),
     ] {
         assert_refused(

@@ -239,3 +239,74 @@ fn the_slurm_script_refuses_an_empty_out_and_bad_arguments_and_helps() {
     assert_eq!(help.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&help.stdout).contains("slurm-eval.sh submit"));
 }
+
+#[test]
+fn pipes_and_devices_as_inputs_are_refused_without_blocking_or_filling_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    for input in [s(&fifo), "/dev/zero"] {
+        assert_refused(&["grid", "--world", input], "not a regular file");
+        assert_refused(
+            &["plan", "--world", "tiny", "--policy", input],
+            "not a regular file",
+        );
+    }
+}
+
+#[test]
+fn unbounded_counts_and_sizes_are_refused() {
+    let policy = "assets/policies/crossing.safetensors";
+    for n in ["0", "4294967296", "18446744073709551615"] {
+        assert_refused(
+            &[
+                "plan",
+                "--world",
+                "crossing",
+                "--policy",
+                policy,
+                "--among-movers",
+                n,
+            ],
+            "must be between 1 and 100000",
+        );
+    }
+    for coarse in ["2", "1000"] {
+        let set = format!(r#"encoding={{"kind":"egocentric","k":9,"coarse":{coarse}}}"#);
+        let dir = tempfile::tempdir().unwrap();
+        assert_refused(
+            &[
+                "train",
+                "--world",
+                "gen:rocks:0..3",
+                "--algo",
+                "iddqn",
+                "--set",
+                &set,
+                "--out",
+                s(dir.path()),
+            ],
+            "encoding.coarse must be 0 or odd and at most 15",
+        );
+    }
+    for seeds in ["0", "100001"] {
+        let dir = tempfile::tempdir().unwrap();
+        assert_refused(
+            &[
+                "eval",
+                "--world",
+                "gen:rocks:0..2",
+                "--test",
+                "gen:rocks:1000000..1000002",
+                "--algo",
+                "iddqn",
+                "--seeds",
+                seeds,
+                "--out",
+                s(dir.path()),
+            ],
+            "--seeds",
+        );
+    }
+}

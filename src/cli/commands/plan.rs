@@ -55,8 +55,9 @@ fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u
     if task.movers_of.is_none() {
         bail!("--among-movers: {} has no movers", args.world);
     }
-    if n == 0 {
-        bail!("--among-movers: N must be at least 1");
+    let max = crate::eval::MAX_SEEDS;
+    if !(1..=max).contains(&n) {
+        bail!("--among-movers: N must be between 1 and {max}, got {n}");
     }
     let policy_runs: Vec<MoverRun> = (1..=n)
         .map(|seed| policy_among_movers(policy, task, seed))
