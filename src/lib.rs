@@ -2,7 +2,7 @@
 //!
 //! Each module imports only the ones before it in this order (`scripts/check-imports.py`
 //! checks it, and that no two files of one folder import each other both ways):
-//! [`error`], [`input_file`] (how inputs are read), [`atomic_write`] and [`out_lock`] (how
+//! [`error`], [`digest`], [`input_file`] (how inputs are read), [`atomic_write`] and [`out_lock`] (how
 //! outputs are written) and [`world`] (RON files) -> [`grid`] (occupancy, A*, the [`grid::Task`]) ->
 //! [`generate`] (seeded worlds and every world name) and [`sim`] (rapier2d, the lidar, the
 //! closed loop, the grid task's movers) -> [`env`] (the grid task as an environment) ->
@@ -13,6 +13,7 @@
 
 pub mod atomic_write;
 pub mod cli;
+pub mod digest;
 pub mod env;
 pub mod error;
 pub mod eval;

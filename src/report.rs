@@ -65,6 +65,11 @@ pub struct PlannerReport {
     /// trained planners.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub task_digest: Option<String>,
+    /// Fingerprint of the trained policy (its config, weights and biases), for trained
+    /// planners: `eval --resume` and `eval merge` keep a run folder only when its policy file
+    /// has it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub policy_digest: Option<String>,
 }
 
 /// What driving the path in the physics world produced (docs/report.md).
@@ -182,6 +187,7 @@ impl PlannerReport {
             train_seconds,
             config,
             task_digest: None,
+            policy_digest: None,
         }
     }
 
@@ -190,6 +196,7 @@ impl PlannerReport {
         let config = run.outcome.policy.config();
         Ok(PlannerReport {
             task_digest: Some(run.task_digest.clone()),
+            policy_digest: Some(run.outcome.policy.digest()),
             ..PlannerReport::new(
                 &config.algo,
                 seed,

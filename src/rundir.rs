@@ -48,6 +48,11 @@ impl RunDir {
         })
     }
 
+    /// The run folder at `path` (to read a finished run back from a folder already named).
+    pub fn at(path: PathBuf) -> RunDir {
+        RunDir { path }
+    }
+
     /// The folder.
     pub fn path(&self) -> &Path {
         &self.path
@@ -156,8 +161,14 @@ impl RunDir {
         // The other files must be whole too: one row per episode, a policy that loads.
         let episodes = read("episodes.csv")?;
         let rows = episodes.lines().count().saturating_sub(1);
-        let complete = report.planner.as_ref().is_some_and(|p| p.episodes == rows)
-            && Policy::load(&self.path.join("policy.safetensors")).is_ok();
+        // The policy must be this run's: one copied in from another world, planner or seed,
+        // or cut short, does not have the digest the report recorded.
+        let policy = Policy::load(&self.path.join("policy.safetensors")).ok();
+        let complete = report.planner.as_ref().is_some_and(|p| {
+            p.episodes == rows
+                && p.policy_digest.is_some()
+                && p.policy_digest == policy.map(|(policy, _)| policy.digest())
+        });
         complete.then_some(report)
     }
 }

@@ -24,6 +24,7 @@ pub fn run() -> Result<()> {
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => return Err(anyhow!(one_line(&e))),
     };
+    progress::install_signal_handler();
     // No subcommand is the main job.
     let result = match cli.command.unwrap_or(Command::Run(cli.run)) {
         Command::Run(args) => commands::run::main_job(&args),

@@ -7,17 +7,39 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::rl::EpisodeRecord;
 
-/// Set by Ctrl-C (SIGINT), SIGTERM or SIGHUP; long loops poll it and stop cleanly.
-pub fn interrupted() -> Arc<AtomicBool> {
+/// Whether a long loop has taken the flag to poll ([`interrupted`]). Until one has, a signal
+/// ends the process at once with 130: there is nothing yet to keep.
+static POLLED: AtomicBool = AtomicBool::new(false);
+
+/// The flag, and the handler of Ctrl-C (SIGINT), SIGTERM and SIGHUP that sets it.
+fn flag() -> &'static Arc<AtomicBool> {
     static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
     FLAG.get_or_init(|| {
         let flag = Arc::new(AtomicBool::new(false));
         let setter = flag.clone();
         // If a handler cannot be installed, Ctrl-C keeps its default meaning (exit at once).
-        let _ = ctrlc::set_handler(move || setter.store(true, Ordering::SeqCst));
+        let _ = ctrlc::set_handler(move || {
+            setter.store(true, Ordering::SeqCst);
+            if !POLLED.load(Ordering::SeqCst) {
+                eprintln!("rover-sim: interrupted");
+                std::process::exit(130);
+            }
+        });
         flag
     })
-    .clone()
+}
+
+/// Installs the signal handler; the command line does it first, so that a signal during any
+/// command (a drive, world building, `plan --among-movers`) exits with 130.
+pub fn install_signal_handler() {
+    flag();
+}
+
+/// Set by Ctrl-C (SIGINT), SIGTERM or SIGHUP; long loops poll it and stop cleanly. From the
+/// first call on, a signal no longer ends the process at once: the loop that polls stops it.
+pub fn interrupted() -> Arc<AtomicBool> {
+    POLLED.store(true, Ordering::SeqCst);
+    flag().clone()
 }
 
 /// A progress bar over episodes on stderr; hidden when stderr is not a terminal.

@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use super::spread::Spread;
 use crate::atomic_write::write_atomically;
+use crate::error::Interrupted;
 use crate::generate::{NamedTask, expand_world_set, resolve_set, set_label, test_seed_warning};
 use crate::grid::{Cell, Task};
 use crate::plan::{DriveSettings, drive_with};
@@ -59,6 +60,11 @@ pub struct TestResult {
     pub driven_collisions: usize,
 }
 
+/// The error of a benchmark stopped by Ctrl-C or SIGTERM (exit code 130).
+fn stopped() -> anyhow::Error {
+    Interrupted("interrupted: the held-out benchmark stopped before its tables (finished runs' folders are kept)".into()).into()
+}
+
 /// One (planner, seed) run.
 #[derive(Clone, Debug, Serialize)]
 pub struct HeldOutRun {
@@ -91,12 +97,6 @@ impl HeldOut {
             say(bar, format!("rover-sim: warning: {warning}"));
         }
         let train_label = set_label(&self.train);
-        // Every output is checked before any world is built.
-        for config in &self.configs {
-            for seed in 1..=self.seeds {
-                RunDir::under(&self.out, &train_label, &config.algo, seed)?.check_writable()?;
-            }
-        }
         // Every name is checked before any world is built.
         let mut test_names = Vec::new();
         for names in &self.tests {
@@ -109,6 +109,13 @@ impl HeldOut {
                 );
             }
             test_names.push((set_label(names), expanded));
+        }
+        let _lock = crate::out_lock::OutLock::acquire(&self.out)?;
+        // Every output is checked before any world is built (the names are checked).
+        for config in &self.configs {
+            for seed in 1..=self.seeds {
+                RunDir::under(&self.out, &train_label, &config.algo, seed)?.check_writable()?;
+            }
         }
         say(
             bar,
@@ -141,6 +148,9 @@ impl HeldOut {
         let runs: Vec<Result<HeldOutRun>> = pool.install(|| {
             keys.par_iter()
                 .map(|&(c, seed)| {
+                    if self.stop.load(std::sync::atomic::Ordering::SeqCst) {
+                        return Err(stopped());
+                    }
                     let config = &self.configs[c];
                     let outcome = train_on_set(
                         &train_tasks,
@@ -154,7 +164,7 @@ impl HeldOut {
                         },
                     );
                     if outcome.stopped_early {
-                        bail!("interrupted");
+                        return Err(stopped());
                     }
                     let dir = RunDir::under(&self.out, &train_label, &config.algo, seed)?;
                     let summary = serde_json::json!({
@@ -218,6 +228,17 @@ impl HeldOut {
                 .collect()
         });
         bar.finish_and_clear();
+        // Ctrl-C first: the other runs' errors are then only its echoes.
+        if let Some(i) = runs
+            .iter()
+            .position(|r| r.as_ref().is_err_and(|e| e.is::<Interrupted>()))
+        {
+            return Err(runs
+                .into_iter()
+                .nth(i)
+                .and_then(Result::err)
+                .unwrap_or_else(stopped));
+        }
         let runs: Vec<HeldOutRun> = runs.into_iter().collect::<Result<_>>()?;
         self.write(&train_label, train_names.len(), &test_sets, &runs)?;
         Ok(runs)

@@ -13,6 +13,7 @@ use super::sweep::write_outputs;
 use crate::atomic_write::{create_folder, write_atomically};
 use crate::input_file::MAX_RUN_FILE_BYTES;
 use crate::report::Report;
+use crate::rundir::RunDir;
 
 /// Merges the shard folders `dirs` into `out` (which may hold them, but not be or lie inside
 /// one: the merge would replace that shard's results) and returns the merged results.
@@ -22,11 +23,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
     let Some(first_dir) = dirs.first() else {
         bail!("eval merge: no folders given (eval merge DIR... --out DIR)");
     };
-    check_out_outside(dirs, out)?;
     let shards: Vec<Results> = dirs
         .iter()
         .map(|d| Results::load(d))
         .collect::<Result<_>>()?;
+    check_out_outside(dirs, out)?;
     let mut header = shards[0].sweep.clone();
     header.shard = Shard::WHOLE;
     let count = shards[0].sweep.shard.count;
@@ -97,9 +98,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
         );
     }
 
-    for (key, (_, dir)) in &runs {
+    let _lock = crate::out_lock::OutLock::acquire(out)?;
+    for (key, (report, dir)) in &runs {
         let name = header.run_dir_name(*key);
-        copy_run_dir(&dir.join(&name), &out.join(&name))?;
+        let from = dir.join(&name);
+        check_run_dir(&from, report)?;
+        copy_run_dir(&from, &out.join(&name))?;
     }
     let mut baselines: Vec<super::BaselineDrive> = shards
         .iter()
@@ -121,6 +125,27 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
     };
     write_outputs(out, &results)?;
     Ok(results)
+}
+
+/// Refuses a run folder that is not the finished run its shard's results.json lists: files
+/// missing or cut short, or a policy from another run (its digest differs).
+fn check_run_dir(from: &Path, report: &Report) -> Result<()> {
+    let run = RunDir::at(from.to_path_buf());
+    if run.is_link() {
+        bail!(
+            "{} is a symbolic link; refusing to read a run through it",
+            from.display()
+        );
+    }
+    let stored = run.finished_report();
+    let digest = |r: &Report| r.planner.as_ref().and_then(|p| p.policy_digest.clone());
+    match stored {
+        Some(stored) if digest(&stored).is_some() && digest(&stored) == digest(report) => Ok(()),
+        _ => bail!(
+            "{}: not the finished run its shard's results.json lists (a file missing, cut short, or from another run); rerun that shard with --resume",
+            from.display()
+        ),
+    }
 }
 
 /// Refuses an `out` that is one of the shard folders `dirs` or lies inside one.
@@ -155,12 +180,6 @@ fn copy_run_dir(from: &Path, to: &Path) -> Result<()> {
     };
     if same {
         return Ok(());
-    }
-    if std::fs::symlink_metadata(from).is_ok_and(|m| m.file_type().is_symlink()) {
-        bail!(
-            "{} is a symbolic link; refusing to read a run through it",
-            from.display()
-        );
     }
     let entries = std::fs::read_dir(from)
         .with_context(|| format!("cannot read run folder {}", from.display()))?;

@@ -160,6 +160,7 @@ impl Sweep {
             bail!("--jobs {}: must be between 1 and {MAX_JOBS}", options.jobs);
         }
         let keys = self.header.shard_keys();
+        let _lock = crate::out_lock::OutLock::acquire(&options.out)?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(options.jobs)
             .build()

@@ -295,7 +295,8 @@ pub fn resolve_set(names: &[WorldName]) -> Result<Vec<NamedTask>, WorldError> {
 }
 
 /// A short plain label for a set of world names, usable as a folder name:
-/// `gen:mixed:0..2000` becomes `mixed-0-2000`, several parts are joined by `+`.
+/// `gen:mixed:0..2000` becomes `mixed-0-2000`, several parts are joined by `+`; a label
+/// longer than [`LABEL_CHARS`] is cut and ends in a digest of the whole.
 pub fn set_label<S: AsRef<str>>(parts: &[S]) -> String {
     let label: Vec<String> = parts
         .iter()
@@ -310,9 +311,18 @@ pub fn set_label<S: AsRef<str>>(parts: &[S]) -> String {
             p.replace("..", "-").replace([':', '/', '\\', ' '], "-")
         })
         .collect();
-    let label: String = label.join("+").chars().take(80).collect();
-    label
+    let label = label.join("+");
+    if label.chars().count() <= LABEL_CHARS {
+        return label;
+    }
+    // Cut, the label keeps a digest of the whole, so two long sets that differ only past the
+    // cut do not train into one run folder.
+    let head: String = label.chars().take(LABEL_CHARS - 17).collect();
+    format!("{head}-{}", crate::digest::Fnv1a::of(label.as_bytes()))
 }
+
+/// The longest set label (a run folder's name holds it).
+pub const LABEL_CHARS: usize = 80;
 
 /// The RON text of a generated world, with a header saying how to make it again.
 pub fn to_ron(generated: &Generated, kind: GenKind, seed: u64, options: &GenOptions) -> String {
@@ -427,6 +437,22 @@ fn round_obstacle(obstacle: Obstacle) -> Obstacle {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_set_labels_that_differ_past_the_cut_stay_apart() {
+        assert_eq!(set_label(&["gen:mixed:0..2000"]), "mixed-0-2000");
+        let set = |last: u32| -> Vec<String> {
+            (0..39)
+                .map(|i| format!("gen:rocks:{i}"))
+                .chain([format!("gen:rocks:{last}")])
+                .collect()
+        };
+        let (a, b) = (set_label(&set(100)), set_label(&set(101)));
+        assert_ne!(a, b);
+        assert_eq!(a.chars().count(), LABEL_CHARS);
+        assert!(a.starts_with("rocks-0+rocks-1+"), "{a}");
+        assert_eq!(a, set_label(&set(100)), "the same set, the same label");
+    }
 
     /// A sample of seeds per kind (scripts/check-generators.sh runs 1,000 of each): valid,
     /// solvable with start and goal at least the grid's width apart, the same bytes twice,

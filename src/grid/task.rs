@@ -90,13 +90,8 @@ impl Task {
     /// FNV-1a as 16 hex digits. Two tasks with the same digest train the same way, so a run
     /// folder records it and `eval --resume` keeps a run only when it matches.
     pub fn digest(&self) -> String {
-        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |bytes: &[u8]| {
-            for &b in bytes {
-                hash ^= u64::from(b);
-                hash = hash.wrapping_mul(0x0100_0000_01b3);
-            }
-        };
+        let mut hash = crate::digest::Fnv1a::default();
+        let mut eat = |bytes: &[u8]| hash.eat(bytes);
         eat(&(self.grid.cols() as u64).to_le_bytes());
         eat(&(self.grid.rows() as u64).to_le_bytes());
         for &blocked in self.grid.blocked_flags() {
@@ -106,7 +101,7 @@ impl Task {
             eat(&cell.col.to_le_bytes());
             eat(&cell.row.to_le_bytes());
         }
-        format!("{hash:016x}")
+        hash.hex()
     }
 
     /// The grid's (cols, rows).

@@ -166,6 +166,27 @@ impl Policy {
         GreedyPath::judged(task, self.greedy_path(&mut env))
     }
 
+    /// A fingerprint of the policy: its config and every weight and bias (FNV-1a, 16 hex
+    /// digits). A run's report records it, so a run folder whose policy file was replaced by
+    /// another run's is told apart from a finished run.
+    pub fn digest(&self) -> String {
+        let mut hash = crate::digest::Fnv1a::default();
+        hash.eat(
+            serde_json::to_string(&self.config)
+                .unwrap_or_default()
+                .as_bytes(),
+        );
+        for l in 0..self.net.layers() {
+            for v in self.net.weights()[l]
+                .iter()
+                .chain(self.net.biases()[l].iter())
+            {
+                hash.eat(&v.to_le_bytes());
+            }
+        }
+        hash.hex()
+    }
+
     /// Saves the policy as safetensors with its config, grid size and world in the metadata.
     /// The bytes depend only on the policy and its arguments: the header is written with its
     /// keys in a fixed order (the `safetensors` crate writes metadata from a `HashMap`, whose

@@ -85,7 +85,7 @@ fn a_file_as_the_output_folder_is_refused_before_any_training() {
             "--algo",
             "iddqn",
             "--episodes",
-            "100000000",
+            "10000000",
             "--out",
             s(&file),
         ],
@@ -309,4 +309,131 @@ fn unbounded_counts_and_sizes_are_refused() {
             "--seeds",
         );
     }
+}
+
+/// `eval` of `world` with dqn, seeds 1..=2, 10 episodes, into `out` (a shard, or --resume).
+fn eval_small(world: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "eval",
+        "--world",
+        world,
+        "--algo",
+        "dqn",
+        "--seeds",
+        "2",
+        "--episodes",
+        "10",
+        "--out",
+        s(out),
+    ];
+    args.extend_from_slice(extra);
+    rover_sim(&args)
+}
+
+#[test]
+fn a_run_folder_holding_another_runs_policy_is_retrained_by_resume_and_refused_by_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let (tiny, other) = (dir.path().join("tiny"), dir.path().join("other"));
+    assert!(eval_small("tiny", &tiny, &[]).status.success());
+    assert!(
+        eval_small("tiny", &other, &["--set", "learning_rate=0.002"])
+            .status
+            .success()
+    );
+    // Seed 2's policy, and one trained with another learning rate, put into seed 1's folder.
+    let run = tiny.join("tiny__dqn__1/policy.safetensors");
+    std::fs::copy(tiny.join("tiny__dqn__2/policy.safetensors"), &run).unwrap();
+    let resumed = eval_small("tiny", &tiny, &["--resume"]);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    let log = stderr(&resumed);
+    let line = |seed: &str| {
+        log.lines()
+            .find(|l| l.contains(seed))
+            .unwrap_or("")
+            .to_string()
+    };
+    assert!(line("seed 2:").contains("kept by --resume"), "{log}");
+    assert!(!line("seed 1:").contains("kept by --resume"), "{log}");
+    let fresh = std::fs::read(&run).unwrap();
+    assert_ne!(
+        fresh,
+        std::fs::read(tiny.join("tiny__dqn__2/policy.safetensors")).unwrap()
+    );
+
+    for k in ["1", "2"] {
+        let shard = dir.path().join(format!("s{k}"));
+        let out = eval_small("tiny", &shard, &["--shard", &format!("{k}/2")]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    std::fs::copy(
+        other.join("tiny__dqn__1/policy.safetensors"),
+        dir.path().join("s1/tiny__dqn__1/policy.safetensors"),
+    )
+    .unwrap();
+    let (s1, s2, merged) = (
+        dir.path().join("s1"),
+        dir.path().join("s2"),
+        dir.path().join("m"),
+    );
+    assert_refused(
+        &["eval", "merge", s(&s1), s(&s2), "--out", s(&merged)],
+        "not the finished run its shard's results.json lists",
+    );
+    assert!(!merged.join("results.json").exists());
+}
+
+/// Sends `signal` to a running child after `after` and returns its exit code and stderr.
+fn signalled(args: &[&str], signal: &str, after: std::time::Duration) -> (Option<i32>, String) {
+    let child = spawn_rover_sim(args);
+    std::thread::sleep(after);
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    (out.status.code(), stderr(&out))
+}
+
+#[test]
+fn a_signal_during_any_command_exits_with_130() {
+    let policy = "assets/policies/crossing.safetensors";
+    let long_plan = [
+        "plan",
+        "--world",
+        "crossing",
+        "--policy",
+        policy,
+        "--among-movers",
+        "100000",
+    ];
+    for signal in ["-TERM", "-HUP", "-INT"] {
+        let (code, err) = signalled(&long_plan, signal, std::time::Duration::from_millis(700));
+        assert_eq!(code, Some(130), "{signal}: {err}");
+        assert!(err.contains("interrupted"), "{err}");
+    }
+}
+
+#[test]
+fn an_interrupted_held_out_benchmark_exits_with_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "eval",
+        "--world",
+        "gen:rocks:0..4",
+        "--test",
+        "gen:rocks:1000000..1000004",
+        "--algo",
+        "iddqn",
+        "--seeds",
+        "50",
+        "--jobs",
+        "1",
+        "--out",
+        s(dir.path()),
+    ];
+    let (code, err) = signalled(&args, "-INT", std::time::Duration::from_millis(1500));
+    assert_eq!(code, Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(!dir.path().join("held-out.json").exists());
 }

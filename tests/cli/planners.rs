@@ -200,6 +200,6 @@ fn among_movers_needs_a_world_with_movers_and_a_seed() {
             "--among-movers",
             "0",
         ],
-        "at least 1",
+        "must be between 1 and 100000",
     );
 }

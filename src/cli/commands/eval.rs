@@ -8,7 +8,6 @@ use anyhow::{Result, bail};
 use crate::cli::progress::{episode_progress, interrupted};
 use crate::cli::{EvalArgs, EvalCommand, EvalMergeArgs};
 use crate::eval::{HeldOut, Shard, Sweep, SweepOptions, merge, parse_algos};
-use crate::out_lock::OutLock;
 use crate::rl::SetDraw;
 
 /// Runs `rover-sim eval` (a sweep, or one shard of it) or `rover-sim eval merge`.
@@ -24,7 +23,6 @@ fn held_out_command(args: &EvalArgs) -> Result<()> {
     if args.shard.is_some() || args.resume || args.rrd {
         bail!("--test (the held-out benchmark) does not take --shard, --resume or --rrd");
     }
-    let _lock = OutLock::acquire(&args.out)?;
     let configs = parse_algos(&args.algo)?
         .into_iter()
         .map(|algo| args.learner.set_config(algo))
@@ -90,7 +88,6 @@ fn sweep_command(args: &EvalArgs) -> Result<()> {
         stop: interrupted(),
         progress: episode_progress(0, "eval"),
     };
-    let _lock = OutLock::acquire(&options.out)?;
     let results = sweep.run(&options)?;
     writeln!(
         std::io::stdout(),
@@ -111,7 +108,6 @@ fn merge_command(args: &EvalMergeArgs) -> Result<()> {
     let Some(out) = &args.out else {
         bail!("eval merge: give --out DIR for the merged output");
     };
-    let _lock = OutLock::acquire(out)?;
     let results = merge(&args.dirs, out)?;
     writeln!(
         std::io::stdout(),

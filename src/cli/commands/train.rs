@@ -2,6 +2,7 @@
 //! run folder, with a one-line summary (or the JSON report); or on a set of worlds, with the
 //! policy's score on the worlds it trained on.
 
+use crate::out_lock::OutLock;
 use std::ops::ControlFlow;
 
 use std::io::Write;
@@ -19,7 +20,6 @@ use crate::rundir::RunDir;
 
 /// Trains `--algo` on `--world` into `--out/<world>__<algo>__<seed>/`.
 pub fn train(args: &TrainArgs) -> Result<()> {
-    let _lock = crate::out_lock::OutLock::acquire(&args.out)?;
     let parts: Vec<&str> = args.world.split(',').map(str::trim).collect();
     let names = expand_world_set(&parts).map_err(|e| anyhow::anyhow!("--world: {e}"))?;
     let is_set = names.len() > 1
@@ -33,6 +33,7 @@ pub fn train(args: &TrainArgs) -> Result<()> {
     let (world, task) = crate::generate::resolve(&args.world)?;
     let config = args.learner.config(args.algo)?.for_task(&task);
     let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
+    let _lock = OutLock::acquire(&args.out)?;
     dir.check_writable()?;
     let mut progress =
         TrainingProgress::new(config.episodes, &format!("{} {}", world.name, config.algo));
@@ -81,6 +82,7 @@ fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()
     warn_test_seeds(names);
     let label = set_label(parts);
     let dir = RunDir::under(&args.out, &label, args.algo.name(), args.seed)?;
+    let _lock = OutLock::acquire(&args.out)?;
     dir.check_writable()?;
     eprintln!("rover-sim: building {} worlds", names.len());
     let tasks: Vec<Task> = resolve_set(names)?.into_iter().map(|t| t.task).collect();
