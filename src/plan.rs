@@ -146,8 +146,16 @@ pub fn drive_with(
         waypoints = waypoints.smoothed(world);
     }
     let controller = WaypointController::default();
+    // The time limit grows with the path: a detour many times A*'s length still has the time
+    // to be driven at a quarter of the top speed (a path of up to about 130 m keeps 600 s).
+    let (cw, ch) = task.grid.cell_size();
+    let metres = cells.len() as f64 * f64::from(cw.max(ch));
+    let speed = f64::from(world.rover.max_wheel_speed).max(1e-3);
     let options = ExecuteOptions {
         seed: settings.seed,
+        max_sim_seconds: ExecuteOptions::default()
+            .max_sim_seconds
+            .max(4.0 * metres / speed + 60.0),
         ..ExecuteOptions::default()
     };
     let mut pilot_decisions = None;

@@ -195,9 +195,9 @@ pub struct TrainArgs {
     #[arg(long, default_value = "complex.ron")]
     pub world: String,
     /// On a world set: the share of episodes that start and end at random free cells of the
-    /// drawn world instead of its own start and goal.
-    #[arg(long, value_name = "SHARE", default_value_t = 0.5)]
-    pub random_endpoints: f32,
+    /// drawn world instead of its own start and goal [default: 0.5].
+    #[arg(long, value_name = "SHARE")]
+    pub random_endpoints: Option<f32>,
     /// Planner.
     #[arg(long, value_enum, default_value = "iddqn")]
     pub algo: Algo,
@@ -262,13 +262,14 @@ pub struct EvalArgs {
     /// Writes held-out.json, held-out.md and scores.csv.
     #[arg(long = "test", value_name = "SET")]
     pub tests: Vec<String>,
-    /// Held-out benchmark: the share of training episodes with a random start and goal.
-    #[arg(long, value_name = "SHARE", default_value_t = 0.5)]
-    pub random_endpoints: f32,
+    /// Held-out benchmark: the share of training episodes with a random start and goal
+    /// [default: 0.5].
+    #[arg(long, value_name = "SHARE")]
+    pub random_endpoints: Option<f32>,
     /// Held-out benchmark: greedy paths driven in rapier2d per test set and run (its first
-    /// worlds).
-    #[arg(long, value_name = "N", default_value_t = 10)]
-    pub drive_sample: usize,
+    /// worlds) [default: 10].
+    #[arg(long, value_name = "N")]
+    pub drive_sample: Option<usize>,
 }
 
 /// The subcommands of `eval`.

@@ -22,6 +22,16 @@ impl LearnerArgs {
     /// The validated config of a planner trained on a set of worlds
     /// ([`LearnerConfig::for_world_set`]), with these flags applied.
     pub fn set_config(&self, algo: Algo) -> Result<LearnerConfig> {
+        // Settings of one world's episodes that a world set's draw replaces: accepted, they
+        // would be recorded in set.json and the policy without having been used.
+        for key in ["max_episode_steps", "exploring_starts", "grid_movers"] {
+            if self.given(key) {
+                bail!(
+                    "--set {key}: world-set training does not use it (each episode draws its world and endpoints and is cut at {} x its A* moves; see --random-endpoints)",
+                    crate::rl::SUCCESS_FACTOR
+                );
+            }
+        }
         let config = self.config_from(algo.config().for_world_set())?;
         if !config.encoding.size_independent() {
             bail!(
@@ -38,6 +48,13 @@ impl LearnerArgs {
         Ok(config)
     }
 
+    /// Whether `--set` gives `key`.
+    fn given(&self, key: &str) -> bool {
+        self.overrides
+            .iter()
+            .any(|item| item.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+    }
+
     fn config_from(&self, base: LearnerConfig) -> Result<LearnerConfig> {
         let mut settings = serde_json::to_value(&base)?;
         // Written only when on (so reports without movers keep their keys), settable always.
@@ -48,11 +65,7 @@ impl LearnerArgs {
         let mut config: LearnerConfig =
             serde_json::from_value(value).map_err(|e| anyhow!("--set: invalid value: {e}"))?;
         // The reward and starts follow the input, unless given.
-        let given = |key: &str| {
-            self.overrides
-                .iter()
-                .any(|item| item.split_once('=').is_some_and(|(k, _)| k == key))
-        };
+        let given = |key: &str| self.given(key);
         let fitted = config.for_encoding();
         if !given("reward") {
             config.reward = fitted.reward;
@@ -162,7 +175,7 @@ impl MainJob {
         let (world, task) = resolve_world(&args.world)?;
         let policy_file = match (&args.policy, args.pretrained) {
             (Some(path), _) => Some(path.clone()),
-            (None, true) => Some(pretrained_policy(&world)?),
+            (None, true) => Some(pretrained_policy(&world, &task)?),
             (None, false) => None,
         };
         let planners = match policy_file {
@@ -253,8 +266,10 @@ pub const GENERALIST: &str = "generalist.safetensors";
 /// The shipped policy of a bundled world: `assets/policies/<world>.safetensors`, looked up
 /// from the current folder, then from the source tree the binary was built from; for any
 /// other world, the shipped generalist (`generalist.safetensors`, trained on generated
-/// worlds), said on stderr.
-pub fn pretrained_policy(world: &World) -> Result<PathBuf> {
+/// worlds), said on stderr. A world is the bundled one only when its task (grid, blocked
+/// cells, start, goal) has the bundled world's digest: another map saved under a bundled
+/// name gets the generalist, not a policy trained for a different map.
+pub fn pretrained_policy(world: &World, task: &Task) -> Result<PathBuf> {
     let shipped = |file: &str| {
         [
             PathBuf::from("."),
@@ -264,8 +279,19 @@ pub fn pretrained_policy(world: &World) -> Result<PathBuf> {
         .map(|root| root.join("assets/policies").join(file))
         .find(|path| path.is_file())
     };
-    if let Some(path) = shipped(&format!("{}.safetensors", world.name)) {
+    let file = format!("{}.ron", world.name);
+    let is_bundled = crate::world::bundled(&world.name)
+        .and_then(|text| World::from_ron(text, Path::new(&file)).ok())
+        .and_then(|bundled| Task::new(&bundled).ok())
+        .is_some_and(|bundled| bundled.digest() == task.digest());
+    if let Some(path) = shipped(&format!("{}.safetensors", world.name)).filter(|_| is_bundled) {
         return Ok(path);
+    }
+    if crate::world::bundled(&world.name).is_some() && !is_bundled {
+        eprintln!(
+            "rover-sim: warning: this `{}` is not the bundled world of that name (another map), so its shipped policy does not fit it",
+            world.name
+        );
     }
     if let Some(path) = shipped(GENERALIST) {
         eprintln!(

@@ -133,6 +133,11 @@ impl Sweep {
         if configs.is_empty() {
             bail!("no planners to evaluate");
         }
+        if configs.iter().any(|c| c.grid_movers)
+            && let Some((world, _)) = worlds.iter().find(|(_, t)| t.movers_of.is_none())
+        {
+            bail!("--set grid_movers: {} has no movers", world.name);
+        }
         let header = SweepHeader {
             version: env!("CARGO_PKG_VERSION").to_string(),
             worlds: maps,

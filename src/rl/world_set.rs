@@ -33,13 +33,16 @@ pub struct SetDraw {
 impl Default for SetDraw {
     fn default() -> Self {
         Self {
-            random_endpoints: 0.5,
+            random_endpoints: SetDraw::RANDOM_ENDPOINTS,
             step_cap_factor: SUCCESS_FACTOR as u32,
         }
     }
 }
 
 impl SetDraw {
+    /// The default share of episodes with random endpoints.
+    pub const RANDOM_ENDPOINTS: f32 = 0.5;
+
     /// Checks the values; the message names the bad one.
     pub fn validate(&self) -> Result<(), String> {
         if !(0.0..=1.0).contains(&self.random_endpoints) {

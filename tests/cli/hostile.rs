@@ -437,3 +437,100 @@ fn an_interrupted_held_out_benchmark_exits_with_130() {
     assert!(err.contains("interrupted"), "{err}");
     assert!(!dir.path().join("held-out.json").exists());
 }
+
+#[test]
+fn options_that_would_have_no_effect_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = s(dir.path());
+    for key in [
+        "max_episode_steps=7",
+        "exploring_starts=0.5",
+        "grid_movers=true",
+    ] {
+        assert_refused(
+            &[
+                "train",
+                "--world",
+                "gen:rocks:0..3",
+                "--set",
+                key,
+                "--out",
+                out,
+            ],
+            "world-set training does not use it",
+        );
+    }
+    assert_refused(
+        &[
+            "train",
+            "--world",
+            "tiny",
+            "--random-endpoints",
+            "NaN",
+            "--out",
+            out,
+        ],
+        "--random-endpoints is for a world set",
+    );
+    assert_refused(
+        &[
+            "train",
+            "--world",
+            "tiny",
+            "--set",
+            "grid_movers=true",
+            "--out",
+            out,
+        ],
+        "tiny has no movers",
+    );
+    for flag in [["--random-endpoints", "0.3"], ["--drive-sample", "3"]] {
+        assert_refused(
+            &[
+                "eval", "--world", "tiny", "--algo", "dqn", flag[0], flag[1], "--out", out,
+            ],
+            "is for the held-out benchmark",
+        );
+    }
+    assert_refused(
+        &[
+            "drive",
+            "--world",
+            "tiny",
+            "--replan",
+            "--nav",
+            "memory_s=2",
+        ],
+        "has no movers",
+    );
+}
+
+#[test]
+fn another_map_under_a_bundled_name_is_not_planned_with_the_bundled_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("worlds/tiny.ron")).unwrap();
+    let moved = text.replace("start: (0.5, 0.5)", "start: (1.5, 1.5)");
+    assert_ne!(moved, text, "the start moved");
+    let file = dir.path().join("tiny.ron");
+    std::fs::write(&file, moved).unwrap();
+    let rrd = dir.path().join("t.rrd");
+    let out = rover_sim(&["--world", s(&file), "--pretrained", "--save", s(&rrd)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("not the bundled world"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(stderr(&out).contains("generalist"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_generated_world_without_obstacles_is_said_to_be_one() {
+    let out = rover_sim(&["gen", "rooms", "--size", "4x4", "--cells", "8x8"]);
+    assert!(out.status.success());
+    assert!(
+        stderr(&out).contains("has no obstacles"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -45,6 +45,12 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         }
         (None | Some(DrivePlanner::Astar), None) => None,
     };
+    if !args.nav.is_empty() && world.movers.is_empty() {
+        bail!(
+            "--nav: {} has no movers, so the drive has nothing to repair around",
+            world.name
+        );
+    }
     let (path, plan_seconds) = plan_path(&task, policy.as_ref());
     let settings = DriveSettings {
         smooth: args.smooth,

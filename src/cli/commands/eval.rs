@@ -28,7 +28,7 @@ fn held_out_command(args: &EvalArgs) -> Result<()> {
         .map(|algo| args.learner.set_config(algo))
         .collect::<Result<Vec<_>>>()?;
     let draw = SetDraw {
-        random_endpoints: args.random_endpoints,
+        random_endpoints: args.random_endpoints.unwrap_or(SetDraw::RANDOM_ENDPOINTS),
         ..SetDraw::default()
     };
     draw.validate().map_err(anyhow::Error::msg)?;
@@ -43,7 +43,7 @@ fn held_out_command(args: &EvalArgs) -> Result<()> {
         configs,
         seeds: args.seeds,
         draw,
-        drive_sample: args.drive_sample,
+        drive_sample: args.drive_sample.unwrap_or(DRIVE_SAMPLE),
         jobs: args
             .jobs
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
@@ -61,7 +61,20 @@ fn held_out_command(args: &EvalArgs) -> Result<()> {
     Ok(())
 }
 
+/// Held-out benchmark: greedy paths driven per test set and run, unless `--drive-sample`.
+const DRIVE_SAMPLE: usize = 10;
+
 fn sweep_command(args: &EvalArgs) -> Result<()> {
+    for (flag, given) in [
+        ("--random-endpoints", args.random_endpoints.is_some()),
+        ("--drive-sample", args.drive_sample.is_some()),
+    ] {
+        if given {
+            bail!(
+                "{flag} is for the held-out benchmark (--test SET); a sweep trains each world from its start"
+            );
+        }
+    }
     let shard = match &args.shard {
         Some(text) => text.parse::<Shard>()?,
         None => Shard::WHOLE,

@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use crate::cli::GenArgs;
 use crate::generate::{GenOptions, generate, to_ron};
@@ -16,10 +16,16 @@ pub fn gen_world(args: &GenArgs) -> Result<()> {
     };
     let generated = generate(args.kind, args.seed, &options)?;
     let text = to_ron(&generated, args.kind, args.seed, &options);
+    if generated.world.obstacles.is_empty() {
+        eprintln!(
+            "rover-sim: warning: this {} world has no obstacles (at --size {}x{} and --cells {}x{} the layout leaves none); a larger --size or another --density gives some",
+            args.kind, options.size.0, options.size.1, options.cells.0, options.cells.1
+        );
+    }
     match &args.out {
         Some(path) => {
-            crate::atomic_write::write_atomically(path, text.as_bytes())
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            // Its errors name the file.
+            crate::atomic_write::write_atomically(path, text.as_bytes())?;
             eprintln!(
                 "wrote {} ({} layout, {} obstacles, A* {} moves)",
                 path.display(),

@@ -262,9 +262,16 @@ fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
     };
     for p in shown {
         let convergence = |e: Option<usize>| e.map_or("none".to_string(), |e| e.to_string());
+        // A path that reaches the goal the long way round is said to be one.
+        let ratio = p.path_length as f64 / r.shortest_path.max(1) as f64;
+        let detour = if p.reached_goal && ratio >= 2.0 {
+            format!(" by a detour of {ratio:.1}x the A* length")
+        } else {
+            String::new()
+        };
         writeln!(
             out,
-            "planner    {}: path {} moves, {}; {} episodes, step convergence {}, reward convergence {}, {:.1} s",
+            "planner    {}: path {} moves, {}{detour}; {} episodes, step convergence {}, reward convergence {}, {:.1} s",
             p.algo,
             p.path_length,
             p.verdict(),

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 
 use std::io::Write;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 
 use crate::cli::TrainArgs;
 use crate::cli::progress::{TrainingProgress, interrupted};
@@ -30,8 +30,16 @@ pub fn train(args: &TrainArgs) -> Result<()> {
         return train_set(args, &parts, &names);
     }
     warn_test_seeds(&names);
+    if args.random_endpoints.is_some() {
+        bail!(
+            "--random-endpoints is for a world set; one world trains from its start (--set exploring_starts=SHARE starts episodes elsewhere)"
+        );
+    }
     let (world, task) = crate::generate::resolve(&args.world)?;
     let config = args.learner.config(args.algo)?.for_task(&task);
+    if config.grid_movers && task.movers_of.is_none() {
+        bail!("--set grid_movers: {} has no movers", world.name);
+    }
     let dir = RunDir::under(&args.out, &world.name, args.algo.name(), args.seed)?;
     let _lock = OutLock::acquire(&args.out)?;
     dir.check_writable()?;
@@ -75,7 +83,7 @@ pub fn train(args: &TrainArgs) -> Result<()> {
 fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()> {
     let config = args.learner.set_config(args.algo)?;
     let draw = SetDraw {
-        random_endpoints: args.random_endpoints,
+        random_endpoints: args.random_endpoints.unwrap_or(SetDraw::RANDOM_ENDPOINTS),
         ..SetDraw::default()
     };
     draw.validate().map_err(|e| anyhow::anyhow!(e))?;
