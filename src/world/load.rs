@@ -8,6 +8,7 @@ use rapier2d::parry::math::{Pose, Vector};
 use rapier2d::parry::query::{self, ShapeCastOptions};
 use rapier2d::parry::shape::{Ball, Shape};
 
+use super::obstacle_index::ObstacleIndex;
 use super::shape::MAX_POLYGON_POINTS;
 use super::{Behaviour, Mover, Obstacle, World, bundled};
 use crate::error::{WorldError, WorldProblem};
@@ -161,8 +162,9 @@ impl World {
                 ),
             });
         }
+        let obstacles = ObstacleIndex::new(&self.obstacles);
         for (index, mover) in self.movers.iter().enumerate() {
-            self.check_mover(mover)
+            self.check_mover(mover, &obstacles)
                 .map_err(|reason| WorldProblem::BadMover { index, reason })?;
         }
         Ok(())
@@ -222,7 +224,7 @@ impl World {
     /// at least two distinct points inside the arena whose footprint never crosses a static
     /// obstacle or the rover's start, a start (Bounce, Wander) with its footprint inside the
     /// arena, clear of every obstacle and of the rover.
-    fn check_mover(&self, mover: &Mover) -> Result<(), String> {
+    fn check_mover(&self, mover: &Mover, obstacles: &ObstacleIndex) -> Result<(), String> {
         let finite = |field: &str, v: f32| {
             if v.is_finite() {
                 Ok(())
@@ -322,9 +324,16 @@ impl World {
                             a.0, a.1, b.0, b.1
                         ));
                     }
-                    for (k, obstacle) in self.obstacles.iter().enumerate() {
-                        let (pose, obstacle_shape) = obstacle.shape();
-                        if sweep_hits(&from, motion, &*shape, &pose, &*obstacle_shape) {
+                    // The footprint at any point of the leg, with a margin for rounding.
+                    let r = mover.shape.bounding_radius() + 1e-3;
+                    let leg = (
+                        a.0.min(b.0) - r,
+                        a.1.min(b.1) - r,
+                        a.0.max(b.0) + r,
+                        a.1.max(b.1) + r,
+                    );
+                    for (k, (pose, obstacle_shape)) in obstacles.near(leg) {
+                        if sweep_hits(&from, motion, &*shape, pose, &**obstacle_shape) {
                             return Err(format!(
                                 "its patrol from ({}, {}) to ({}, {}) runs into obstacle {k}",
                                 a.0, a.1, b.0, b.1
@@ -353,9 +362,10 @@ impl World {
                         "it starts at ({x}, {y}) on top of the rover's start"
                     ));
                 }
-                for (k, obstacle) in self.obstacles.iter().enumerate() {
-                    let (pose, obstacle_shape) = obstacle.shape();
-                    if overlaps(&at, &*shape, &pose, &*obstacle_shape) {
+                for (k, (pose, obstacle_shape)) in
+                    obstacles.near((x - r - 1e-3, y - r - 1e-3, x + r + 1e-3, y + r + 1e-3))
+                {
+                    if overlaps(&at, &*shape, pose, &**obstacle_shape) {
                         return Err(format!("it starts at ({x}, {y}) inside obstacle {k}"));
                     }
                 }

@@ -10,5 +10,6 @@ pub use spec::{
 
 mod bundled;
 mod load;
+mod obstacle_index;
 mod shape;
 mod spec;
