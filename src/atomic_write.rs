@@ -57,11 +57,17 @@ pub fn create_folder(path: &Path) -> std::io::Result<()> {
 /// file system, so the rename is atomic), opened exclusively: an existing file or link at the
 /// name is refused, and another name drawn.
 pub fn create_temporary(path: &Path) -> std::io::Result<(File, PathBuf)> {
+    create_temporary_ending(path, ".tmp")
+}
+
+/// [`create_temporary`] with the name ending in `ending` (`.tmp.png` for a writer that picks
+/// its format by extension).
+pub fn create_temporary_ending(path: &Path, ending: &str) -> std::io::Result<(File, PathBuf)> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let folder = folder_of(path);
     let mut last = None;
     for _ in 0..NAME_TRIES {
-        let tmp = folder.join(format!(".{name}.{:016x}.tmp", rand::random::<u64>()));
+        let tmp = folder.join(format!(".{name}.{:016x}{ending}", rand::random::<u64>()));
         match File::options().write(true).create_new(true).open(&tmp) {
             Ok(file) => return Ok((file, tmp)),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),

@@ -76,7 +76,7 @@ pub struct GenArgs {
     /// How much is obstacle, 0 to 1 (per kind: rocks, share of cells blocked, 0.22; orchard,
     /// share of tree positions planted, 0.9; maze, share of a perfect maze's walls kept, 0.9;
     /// rooms, share of walls between rooms without an extra doorway, 0.5).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub density: Option<f32>,
     /// Write the world to FILE (atomically) instead of printing it.
     #[arg(long, value_name = "FILE")]

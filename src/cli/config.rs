@@ -61,9 +61,8 @@ impl LearnerArgs {
         if let Some(object) = settings.as_object_mut() {
             object.insert("grid_movers".into(), base.grid_movers.into());
         }
-        let value = with_overrides(settings, &self.overrides, "--set", "hyperparameter")?;
         let mut config: LearnerConfig =
-            serde_json::from_value(value).map_err(|e| anyhow!("--set: invalid value: {e}"))?;
+            apply_overrides(settings, &self.overrides, "--set", "hyperparameter")?;
         // The reward and starts follow the input, unless given.
         let given = |key: &str| self.given(key);
         let fitted = config.for_encoding();
@@ -113,9 +112,38 @@ pub fn with_overrides(
         }
         let parsed = serde_json::from_str(raw)
             .unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
+        // Settings are 32-bit floats: a number beyond their range would arrive as inf or 0.
+        if let Some(x) = parsed.as_f64()
+            && x != 0.0
+            && !(f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&x.abs())
+        {
+            bail!("{flag} {item}: {raw} is outside the range of a 32-bit number");
+        }
         object.insert(key.to_string(), parsed);
     }
     Ok(value)
+}
+
+/// The settings `defaults` with every `KEY=JSON` of `items` applied (see [`with_overrides`]),
+/// as a `T`; a value of the wrong type is an error that names its key.
+pub fn apply_overrides<T: serde::de::DeserializeOwned>(
+    defaults: serde_json::Value,
+    items: &[String],
+    flag: &str,
+    what: &str,
+) -> Result<T> {
+    let value = with_overrides(defaults.clone(), items, flag, what)?;
+    serde_json::from_value(value).map_err(|e| {
+        // The key whose value alone does not fit.
+        let bad = items.iter().find(|item| {
+            with_overrides(defaults.clone(), std::slice::from_ref(item), flag, what)
+                .is_ok_and(|v| serde_json::from_value::<T>(v).is_err())
+        });
+        match bad {
+            Some(item) => anyhow!("{flag} {item}: invalid value: {e}"),
+            None => anyhow!("{flag}: invalid value: {e}"),
+        }
+    })
 }
 
 /// The world named `name` and its task, with the world's warnings (fast movers) on stderr.
@@ -130,7 +158,9 @@ pub fn resolve_world(name: &str) -> Result<(World, Task)> {
 /// A saved policy that fits `task`'s grid.
 pub fn load_policy(path: &Path, task: &Task) -> Result<Policy> {
     let (policy, trained_grid) = Policy::load(path)?;
-    policy.check_fits(task, trained_grid)?;
+    policy
+        .check_fits(task, trained_grid)
+        .with_context(|| format!("--policy {}", path.display()))?;
     Ok(policy)
 }
 

@@ -100,7 +100,8 @@ impl HeldOut {
         // Every name is checked before any world is built.
         let mut test_names = Vec::new();
         for names in &self.tests {
-            let expanded = expand_world_set(names).map_err(anyhow::Error::msg)?;
+            let expanded = expand_world_set(names)
+                .map_err(|e| anyhow::anyhow!("--test {:?}: {e}", names.join(",")))?;
             let overlap = expanded.iter().filter(|n| train_names.contains(n)).count();
             if overlap > 0 {
                 bail!(

@@ -453,7 +453,7 @@ fn bad_closed_loop_settings_are_one_line_errors() {
             "move_time_factor=0",
             "--nav: move_time_factor must be between 0.1 and 10, got 0",
         ),
-        ("horizon_steps=-1", "--nav: invalid value"),
+        ("horizon_steps=-1", "--nav horizon_steps=-1: invalid value"),
         ("slow_factor", "--nav slow_factor: expected KEY=JSON"),
         (
             "traffic_cost=65",

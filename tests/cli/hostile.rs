@@ -534,3 +534,71 @@ fn a_generated_world_without_obstacles_is_said_to_be_one() {
         stderr(&out)
     );
 }
+
+#[test]
+fn messages_name_the_setting_the_file_and_the_range() {
+    for (kv, expect) in [
+        (
+            r#"horizon_steps="ten""#,
+            r#"--nav horizon_steps="ten": invalid value"#,
+        ),
+        ("memory_s=1e308", "outside the range of a 32-bit number"),
+        ("memory_s=1e-300", "outside the range of a 32-bit number"),
+    ] {
+        assert_refused(
+            &["drive", "--world", "corridor.ron", "--replan", "--nav", kv],
+            expect,
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    assert_refused(
+        &[
+            "train",
+            "--world",
+            "tiny",
+            "--set",
+            r#"learning_rate="x""#,
+            "--out",
+            s(dir.path()),
+        ],
+        r#"--set learning_rate="x": invalid value"#,
+    );
+    assert_refused(
+        &[
+            "plan",
+            "--world",
+            "simple",
+            "--policy",
+            "assets/policies/tiny.safetensors",
+        ],
+        "--policy assets/policies/tiny.safetensors: policy was trained on a 8x8 grid",
+    );
+    assert_refused(
+        &["gen", "rocks", "--density", "-0.1"],
+        "--density must be between 0 and 1",
+    );
+    assert_refused(
+        &[
+            "eval",
+            "--world",
+            "tiny",
+            "--test",
+            "",
+            "--out",
+            s(dir.path()),
+        ],
+        r#"--test "": no world given"#,
+    );
+    // An unwritable output says "cannot write" once.
+    let file = dir.path().join("plain");
+    std::fs::write(&file, b"").unwrap();
+    let target = file.join("x.ron");
+    let out = rover_sim(&["gen", "rocks", "--out", s(&target)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        stderr(&out).matches("cannot write").count(),
+        1,
+        "{}",
+        stderr(&out)
+    );
+}

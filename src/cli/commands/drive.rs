@@ -6,7 +6,7 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 
-use crate::cli::config::{load_policy, resolve_world, with_overrides};
+use crate::cli::config::{apply_overrides, load_policy, resolve_world};
 use crate::cli::{DriveArgs, DrivePlanner};
 use crate::plan::{DriveSettings, drive_with, plan_path};
 use crate::report::{PlannerReport, Report};
@@ -15,14 +15,8 @@ use crate::viz::{self, LogTarget, Recording};
 
 /// The closed loop's settings with every `--nav KEY=JSON` applied.
 fn navigator_config(overrides: &[String]) -> Result<NavigatorConfig> {
-    let value = with_overrides(
-        serde_json::to_value(NavigatorConfig::default())?,
-        overrides,
-        "--nav",
-        "setting",
-    )?;
-    let config: NavigatorConfig =
-        serde_json::from_value(value).map_err(|e| anyhow::anyhow!("--nav: invalid value: {e}"))?;
+    let defaults = serde_json::to_value(NavigatorConfig::default())?;
+    let config: NavigatorConfig = apply_overrides(defaults, overrides, "--nav", "setting")?;
     config
         .validate()
         .map_err(|why| anyhow::anyhow!("--nav: {why}"))?;

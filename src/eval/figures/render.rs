@@ -188,8 +188,9 @@ pub fn svg(figure: &impl Figure) -> Result<String> {
 /// and a rename; the PNG's temporary name ends in `.png` because the backend picks its
 /// encoder by extension.
 pub fn write_png_and_svg(png: &Path, figure: &impl Figure) -> Result<()> {
-    let name = png.file_name().and_then(|n| n.to_str()).unwrap_or("figure");
-    let tmp = png.with_file_name(format!(".{name}.tmp{}.png", std::process::id()));
+    // Created exclusively under a random name; the backend then writes the file it names.
+    let (_, tmp) = crate::atomic_write::create_temporary_ending(png, ".tmp.png")
+        .with_context(|| format!("cannot draw {}", png.display()))?;
     let result = (|| -> Result<()> {
         let bitmap = BitMapBackend::new(&tmp, figure.frame().size);
         let root = Typeset::new(bitmap)?.into_drawing_area();
@@ -204,6 +205,6 @@ pub fn write_png_and_svg(png: &Path, figure: &impl Figure) -> Result<()> {
     }
     result.with_context(|| format!("cannot draw {}", png.display()))?;
     let svg_path = png.with_extension("svg");
-    write_atomically(&svg_path, svg(figure)?.as_bytes())
-        .with_context(|| format!("cannot write {}", svg_path.display()))
+    // Its errors name the file.
+    Ok(write_atomically(&svg_path, svg(figure)?.as_bytes())?)
 }
