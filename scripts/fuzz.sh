@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes every loader of untrusted input for MINUTES minutes (default 30): the world loader
-# (raw bytes, mutated bundled worlds, generated worlds), the policy loader, `--set` values and
+# (raw bytes, mutated bundled worlds, generated worlds), the policy loader, `--set` values (one
+# world and world sets), `--nav` values and the drive they give, world-set names, and
 # the run-folder readers, as the proptest targets of tests/fuzz.rs. Each round runs every
 # target with CASES fresh random inputs (default 2000; proptest seeds each round anew) and
 # stops at the first failure, printing the failing input. At the end it prints the rounds,
@@ -13,7 +14,7 @@ cd "$(dirname "$0")/.."
 
 minutes="${1:-30}"
 cases="${CASES:-2000}"
-targets=6
+targets=9
 # Built once: the rounds run this binary, so editing the sources meanwhile changes nothing.
 binary=$(cargo test --release --test fuzz --no-run --message-format=json 2>/dev/null |
     python3 -c 'import json, sys

@@ -1,6 +1,7 @@
 //! Fuzz targets on the stable toolchain: proptest-generated inputs for every loader of
 //! untrusted input (world files as raw bytes and as structure-aware mutations of valid
-//! worlds, policy files, `--set` values, run folders and eval outputs). Each target asserts
+//! worlds, policy files, `--set` values on one world and on world sets, `--nav` values, world
+//! set names, run folders and eval outputs). Each target asserts
 //! that the loader never panics, and that whatever it accepts the rest of the pipeline can use.
 //!
 //! The default test run tries `FUZZ_CASES` inputs per target (64 unless set);
@@ -13,13 +14,18 @@ use std::sync::OnceLock;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
 use rover_sim::cli::LearnerArgs;
 use rover_sim::eval::{Curves, Results};
+use rover_sim::generate::{expand_world_set, resolve_set, set_label};
 use rover_sim::grid::Task;
+use rover_sim::plan::{DriveSettings, drive_with};
 use rover_sim::report::{PlannerReport, Report};
-use rover_sim::rl::{Algo, Learner, Policy, QMap, train};
+use rover_sim::rl::{Algo, Learner, Policy, QMap, SetDraw, train, train_on_set};
 use rover_sim::rundir::RunDir;
-use rover_sim::sim::{ExecuteOptions, WaypointController, Waypoints, execute};
+use rover_sim::sim::{ExecuteOptions, NavigatorConfig, WaypointController, Waypoints, execute};
 use rover_sim::world::{BUNDLED, World};
 
 fn config() -> Config {
@@ -325,4 +331,106 @@ proptest! {
             }
         }
     }
+
+    #[test]
+    fn nav_values_are_checked_or_refused_and_drive(
+        picks in prop::collection::vec((any::<prop::sample::Index>(), json_value()), 1..4),
+    ) {
+        let keys = nav_keys();
+        let items: Vec<String> = picks
+            .iter()
+            .map(|(i, v)| format!("{}={v}", keys[i.index(keys.len())]))
+            .collect();
+        if let Ok(navigator) = rover_sim::cli::navigator_config(&items) {
+            prop_assert!(navigator.validate().is_ok());
+            // Any accepted setting gives a drive among movers that ends.
+            let (world, task) = corridor();
+            let settings = DriveSettings { replan: true, navigator, ..DriveSettings::default() };
+            let drive = drive_with(world, task, &task.shortest, &settings, None);
+            prop_assert!(drive.trajectory.sim_seconds() <= 600.0 + 1.0);
+        }
+    }
+
+    #[test]
+    fn set_values_on_world_sets_are_checked_or_refused(
+        picks in prop::collection::vec((any::<prop::sample::Index>(), json_value()), 1..4),
+    ) {
+        let keys = known_keys();
+        let overrides = picks
+            .iter()
+            .map(|(i, v)| format!("{}={v}", keys[i.index(keys.len())]))
+            .collect();
+        let args = LearnerArgs { episodes: Some(3), reward: None, overrides };
+        if let Ok(config) = args.set_config(Algo::Iddqn) {
+            prop_assert!(config.validate().is_ok());
+            prop_assert!(config.encoding.size_independent());
+            let small = config.buffer_size <= 100_000
+                && config.batch_size <= 1024
+                && config.n_step <= 64
+                && config.hidden.iter().sum::<usize>() <= 1024;
+            if small {
+                let stop = Arc::new(AtomicBool::new(false));
+                let outcome = train_on_set(rocks_set(), &config, SetDraw::default(), 1, stop, |_| {
+                    ControlFlow::Continue(())
+                });
+                prop_assert_eq!(outcome.episodes.len(), 3);
+            }
+        }
+    }
+
+    #[test]
+    fn world_set_names_are_expanded_or_refused(parts in prop::collection::vec(set_part(), 0..4)) {
+        if let Ok(names) = expand_world_set(&parts) {
+            prop_assert!(!names.is_empty());
+            prop_assert!(names.len() <= 4 * 1_000_000);
+            // A few worlds are built (or refused with an error); never a panic.
+            if names.len() <= 3 {
+                let _ = resolve_set(&names);
+            }
+            prop_assert!(set_label(&parts).chars().count() <= 80);
+        }
+    }
+}
+
+/// The keys `--nav` accepts.
+fn nav_keys() -> Vec<String> {
+    let value = serde_json::to_value(NavigatorConfig::default()).unwrap();
+    value.as_object().unwrap().keys().cloned().collect()
+}
+
+/// `corridor`, built once: a world with movers for the drives.
+fn corridor() -> (&'static World, &'static Task) {
+    static CORRIDOR: OnceLock<(World, Task)> = OnceLock::new();
+    let (world, task) =
+        CORRIDOR.get_or_init(|| rover_sim::generate::resolve("corridor.ron").unwrap());
+    (world, task)
+}
+
+/// Three generated rocks worlds, built once.
+fn rocks_set() -> &'static [Task] {
+    static SET: OnceLock<Vec<Task>> = OnceLock::new();
+    SET.get_or_init(|| {
+        (0..3)
+            .map(|s| {
+                rover_sim::generate::resolve(&format!("gen:rocks:{s}"))
+                    .unwrap()
+                    .1
+            })
+            .collect()
+    })
+}
+
+/// One part of a `--world` set: generated names and ranges (good and bad), files, junk.
+fn set_part() -> impl Strategy<Value = String> {
+    prop_oneof![
+        "gen:(rocks|orchard|maze|rooms|mixed|bogus):[0-9]{0,3}",
+        "gen:(rocks|maze):[0-9]{0,2}\\.\\.[0-9]{0,3}",
+        Just("gen:rocks:0..18446744073709551615".to_string()),
+        Just("gen:rocks:5..2".to_string()),
+        Just("gen:".to_string()),
+        Just("tiny".to_string()),
+        Just("no-such-world.ron".to_string()),
+        Just(String::new()),
+        "\\PC{0,12}",
+    ]
 }

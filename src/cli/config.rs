@@ -10,6 +10,7 @@ use super::args::{LearnerArgs, RunArgs};
 use crate::eval::LearnerFlags;
 use crate::grid::Task;
 use crate::rl::{Algo, LearnerConfig, Policy};
+use crate::sim::NavigatorConfig;
 use crate::viz::LogTarget;
 use crate::world::World;
 
@@ -144,6 +145,14 @@ pub fn apply_overrides<T: serde::de::DeserializeOwned>(
             None => anyhow!("{flag}: invalid value: {e}"),
         }
     })
+}
+
+/// The closed loop's settings with every `--nav KEY=JSON` applied.
+pub fn navigator_config(overrides: &[String]) -> Result<NavigatorConfig> {
+    let defaults = serde_json::to_value(NavigatorConfig::default())?;
+    let config: NavigatorConfig = apply_overrides(defaults, overrides, "--nav", "setting")?;
+    config.validate().map_err(|why| anyhow!("--nav: {why}"))?;
+    Ok(config)
 }
 
 /// The world named `name` and its task, with the world's warnings (fast movers) on stderr.

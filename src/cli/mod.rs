@@ -6,6 +6,8 @@ pub use args::{
     LearnerArgs, PlanArgs, RunArgs, TrainArgs,
 };
 
+pub use config::navigator_config;
+
 mod args;
 mod commands;
 mod config;

@@ -6,22 +6,11 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 
-use crate::cli::config::{apply_overrides, load_policy, resolve_world};
+use crate::cli::config::{load_policy, navigator_config, resolve_world};
 use crate::cli::{DriveArgs, DrivePlanner};
 use crate::plan::{DriveSettings, drive_with, plan_path};
 use crate::report::{PlannerReport, Report};
-use crate::sim::NavigatorConfig;
 use crate::viz::{self, LogTarget, Recording};
-
-/// The closed loop's settings with every `--nav KEY=JSON` applied.
-fn navigator_config(overrides: &[String]) -> Result<NavigatorConfig> {
-    let defaults = serde_json::to_value(NavigatorConfig::default())?;
-    let config: NavigatorConfig = apply_overrides(defaults, overrides, "--nav", "setting")?;
-    config
-        .validate()
-        .map_err(|why| anyhow::anyhow!("--nav: {why}"))?;
-    Ok(config)
-}
 
 /// Drives the path of `--planner` on `--world` and prints the report.
 pub fn drive(args: &DriveArgs) -> Result<()> {
