@@ -602,3 +602,51 @@ fn messages_name_the_setting_the_file_and_the_range() {
         stderr(&out)
     );
 }
+
+#[test]
+fn a_long_detour_is_said_plainly_and_driven_to_its_end() {
+    // The shipped generalist's greedy path on this held-out rooms world is 685 moves against
+    // A*'s 41: longer than the old fixed 600 s of simulated time allowed to drive.
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("r.rrd");
+    let out = rover_sim(&[
+        "--world",
+        "gen:rooms:1000608",
+        "--pretrained",
+        "--save",
+        s(&rrd),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = super::stdout(&out);
+    assert!(
+        text.contains("by a detour of 16.7x the A* length"),
+        "{text}"
+    );
+    assert!(text.contains("drive      reached"), "{text}");
+}
+
+#[test]
+fn merge_refuses_a_run_folder_that_is_a_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = |k: &str| dir.path().join(format!("s{k}"));
+    for k in ["1", "2"] {
+        let out = eval_small("tiny", &shard(k), &["--shard", &format!("{k}/2")]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let run = shard("1").join("tiny__dqn__1");
+    let moved = dir.path().join("moved");
+    std::fs::rename(&run, &moved).unwrap();
+    std::os::unix::fs::symlink(&moved, &run).unwrap();
+    let merged = dir.path().join("m");
+    assert_refused(
+        &[
+            "eval",
+            "merge",
+            s(&shard("1")),
+            s(&shard("2")),
+            "--out",
+            s(&merged),
+        ],
+        "symbolic link",
+    );
+}
