@@ -363,7 +363,8 @@ impl<'a> Navigator<'a> {
             goal,
             goal_point: Vector::new(world.goal.0, world.goal.1),
             repair,
-            distance: spacetime::distances_to(grid, goal),
+            // Moves are undirected, so the distances from the goal are the distances to it.
+            distance: crate::grid::distances_from(grid, goal),
             grow: world.rover.radius + world.rover.margin,
             rover_radius: world.rover.radius,
             step_s: w.max(h) / speed * config.move_time_factor,

@@ -11,7 +11,7 @@
 //! Written here because it is forty lines over the grid's own types.
 
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::BinaryHeap;
 
 use crate::grid::{Cell, OccupancyGrid};
 
@@ -54,24 +54,6 @@ impl Occupancy {
     pub fn at(&self, step: usize, index: usize) -> bool {
         step <= self.horizon && self.occupied[step * self.cells + index]
     }
-}
-
-/// Moves to the goal from every free cell of `grid` (`u32::MAX`: unreachable).
-pub fn distances_to(grid: &OccupancyGrid, goal: Cell) -> Vec<u32> {
-    let mut distance = vec![u32::MAX; grid.cols() * grid.rows()];
-    distance[grid.index(goal)] = 0;
-    let mut queue = VecDeque::from([goal]);
-    while let Some(cell) = queue.pop_front() {
-        let d = distance[grid.index(cell)];
-        for next in grid.free_neighbours(cell) {
-            let j = grid.index(next);
-            if distance[j] == u32::MAX {
-                distance[j] = d + 1;
-                queue.push_back(next);
-            }
-        }
-    }
-    distance
 }
 
 /// The search's memory, kept between plans: entries are valid only under the current
@@ -253,6 +235,7 @@ impl Planner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::distances_from;
 
     fn corridor() -> OccupancyGrid {
         // 7 x 3, the middle row a corridor, the others walls but for a bay above column 3.
@@ -268,7 +251,7 @@ mod tests {
     fn with_nothing_predicted_it_is_the_static_shortest_path() {
         let grid = corridor();
         let goal = Cell::new(6, 1);
-        let d = distances_to(&grid, goal);
+        let d = distances_from(&grid, goal);
         let path = Planner::new()
             .plan(
                 &grid,
@@ -288,7 +271,7 @@ mod tests {
     fn it_waits_in_the_bay_for_a_mover_coming_down_the_corridor() {
         let grid = corridor();
         let goal = Cell::new(6, 1);
-        let d = distances_to(&grid, goal);
+        let d = distances_from(&grid, goal);
         // A mover comes from the east end one cell per step: at step k in column 6 - k.
         let mut occupancy = Occupancy::new(21, 8);
         for step in 1..=6 {
@@ -323,7 +306,7 @@ mod tests {
     fn turning_first_delays_the_first_move() {
         let grid = corridor();
         let goal = Cell::new(6, 1);
-        let d = distances_to(&grid, goal);
+        let d = distances_from(&grid, goal);
         // Facing away from the goal: two steps of turning before the first move.
         let path = Planner::new()
             .plan(
@@ -361,7 +344,7 @@ mod tests {
     fn a_costly_cell_is_crossed_when_the_detour_costs_more_and_avoided_when_it_costs_less() {
         let grid = gap_field();
         let (start, goal) = (Cell::new(2, 0), Cell::new(2, 2));
-        let d = distances_to(&grid, goal);
+        let d = distances_from(&grid, goal);
         let gap = grid.index(Cell::new(2, 1));
         let plan = |extra: u32| {
             Planner::new()
