@@ -152,52 +152,17 @@ fn a_second_writer_into_one_output_folder_is_refused_while_the_first_runs() {
 #[test]
 fn a_merge_into_one_of_its_shards_is_refused_and_the_shard_kept() {
     let dir = tempfile::tempdir().unwrap();
-    let shard = |k: &str| dir.path().join(format!("a{k}"));
-    for k in ["1", "2"] {
-        let out = rover_sim(&[
-            "eval",
-            "--world",
-            "tiny",
-            "--algo",
-            "dqn",
-            "--seeds",
-            "2",
-            "--episodes",
-            "10",
-            "--shard",
-            &format!("{k}/2"),
-            "--out",
-            s(&shard(k)),
-        ]);
-        assert!(out.status.success(), "{}", stderr(&out));
-    }
-    let before = std::fs::read(shard("1").join("results.json")).unwrap();
-    for into in [shard("1"), shard("1").join("inner")] {
+    let (a1, a2) = two_shards(dir.path());
+    let before = std::fs::read(a1.join("results.json")).unwrap();
+    for into in [a1.clone(), a1.join("inner")] {
         assert_refused(
-            &[
-                "eval",
-                "merge",
-                s(&shard("1")),
-                s(&shard("2")),
-                "--out",
-                s(&into),
-            ],
+            &["eval", "merge", s(&a1), s(&a2), "--out", s(&into)],
             "inside the shard folder",
         );
     }
-    assert_eq!(
-        std::fs::read(shard("1").join("results.json")).unwrap(),
-        before
-    );
+    assert_eq!(std::fs::read(a1.join("results.json")).unwrap(), before);
     let merged = dir.path().join("merged");
-    let out = rover_sim(&[
-        "eval",
-        "merge",
-        s(&shard("1")),
-        s(&shard("2")),
-        "--out",
-        s(&merged),
-    ]);
+    let out = rover_sim(&["eval", "merge", s(&a1), s(&a2), "--out", s(&merged)]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
 
@@ -330,6 +295,16 @@ fn eval_small(world: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     rover_sim(&args)
 }
 
+/// The two shards of `eval_small("tiny", ...)` in `dir/s1` and `dir/s2`.
+fn two_shards(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let shard = |k: &str| dir.join(format!("s{k}"));
+    for k in ["1", "2"] {
+        let out = eval_small("tiny", &shard(k), &["--shard", &format!("{k}/2")]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    (shard("1"), shard("2"))
+}
+
 #[test]
 fn a_run_folder_holding_another_runs_policy_is_retrained_by_resume_and_refused_by_merge() {
     let dir = tempfile::tempdir().unwrap();
@@ -360,11 +335,7 @@ fn a_run_folder_holding_another_runs_policy_is_retrained_by_resume_and_refused_b
         std::fs::read(tiny.join("tiny__dqn__2/policy.safetensors")).unwrap()
     );
 
-    for k in ["1", "2"] {
-        let shard = dir.path().join(format!("s{k}"));
-        let out = eval_small("tiny", &shard, &["--shard", &format!("{k}/2")]);
-        assert!(out.status.success(), "{}", stderr(&out));
-    }
+    two_shards(dir.path());
     std::fs::copy(
         other.join("tiny__dqn__1/policy.safetensors"),
         dir.path().join("s1/tiny__dqn__1/policy.safetensors"),
@@ -628,11 +599,8 @@ fn a_long_detour_is_said_plainly_and_driven_to_its_end() {
 #[test]
 fn merge_refuses_a_run_folder_that_is_a_link() {
     let dir = tempfile::tempdir().unwrap();
+    two_shards(dir.path());
     let shard = |k: &str| dir.path().join(format!("s{k}"));
-    for k in ["1", "2"] {
-        let out = eval_small("tiny", &shard(k), &["--shard", &format!("{k}/2")]);
-        assert!(out.status.success(), "{}", stderr(&out));
-    }
     let run = shard("1").join("tiny__dqn__1");
     let moved = dir.path().join("moved");
     std::fs::rename(&run, &moved).unwrap();
