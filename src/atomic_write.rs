@@ -39,17 +39,23 @@ pub fn check_target(path: &Path) -> std::io::Result<()> {
 /// is a symbolic link or something other than a folder: a run folder or `figures/` that is a
 /// link would have every file written through it, outside the output folder.
 pub fn create_folder(path: &Path) -> std::io::Result<()> {
+    if check_folder(path)? {
+        return Ok(());
+    }
+    std::fs::create_dir_all(path)
+}
+
+/// Whether the folder `path` exists (`false`: not yet); an error when a symbolic link or
+/// something other than a folder stands there.
+pub fn check_folder(path: &Path) -> std::io::Result<bool> {
+    let refused = |why| Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
     match std::fs::symlink_metadata(path) {
-        Ok(meta) if meta.file_type().is_symlink() => Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "it is a symbolic link; refusing to write through it",
-        )),
-        Ok(meta) if !meta.is_dir() => Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "it exists and is not a folder",
-        )),
-        Ok(_) => Ok(()),
-        Err(_) => std::fs::create_dir_all(path),
+        Ok(meta) if meta.file_type().is_symlink() => {
+            refused("it is a symbolic link; refusing to write through it")
+        }
+        Ok(meta) if !meta.is_dir() => refused("it exists and is not a folder"),
+        Ok(_) => Ok(true),
+        Err(_) => Ok(false),
     }
 }
 

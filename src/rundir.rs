@@ -76,17 +76,9 @@ impl RunDir {
         let (_, probe) = crate::atomic_write::create_temporary(&out.join("probe"))
             .map_err(|cause| failed(out, cause))?;
         let _ = std::fs::remove_file(probe);
-        match std::fs::symlink_metadata(&self.path) {
-            Ok(meta) if meta.file_type().is_symlink() => Err(failed(
-                &self.path,
-                std::io::Error::other("it is a symbolic link; refusing to write through it"),
-            )),
-            Ok(meta) if !meta.is_dir() => Err(failed(
-                &self.path,
-                std::io::Error::other("it exists and is not a folder"),
-            )),
-            _ => Ok(()),
-        }
+        crate::atomic_write::check_folder(&self.path)
+            .map(|_| ())
+            .map_err(|cause| failed(&self.path, cause))
     }
 
     /// Whether the folder is a symbolic link (never read or written through).
