@@ -15,10 +15,14 @@ use serde::Serialize;
 use super::spread::Spread;
 use crate::atomic_write::write_atomically;
 use crate::error::Interrupted;
-use crate::generate::{NamedTask, expand_world_set, resolve_set, set_label, test_seed_warning};
+use crate::generate::{
+    NamedTask, WorldName, expand_world_set, resolve_set, set_label, test_seed_warning,
+};
 use crate::grid::{Cell, Task};
 use crate::plan::{DriveSettings, drive_with};
-use crate::rl::{LearnerConfig, SetDraw, SetSummary, TaskScore, greedy_rollout, train_on_set};
+use crate::rl::{
+    LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, greedy_rollout, train_on_set,
+};
 use crate::rundir::RunDir;
 
 /// A held-out benchmark, validated.
@@ -87,30 +91,8 @@ pub struct HeldOutRun {
 impl HeldOut {
     /// Builds every world, trains every run, scores and writes the outputs.
     pub fn run(&self) -> Result<Vec<HeldOutRun>> {
-        let max = super::sweep::MAX_SEEDS;
-        if !(1..=max).contains(&self.seeds) {
-            bail!("--seeds {}: must be between 1 and {max}", self.seeds);
-        }
-        let train_names = expand_world_set(&self.train).map_err(anyhow::Error::msg)?;
-        let bar = &self.progress;
-        if let Some(warning) = test_seed_warning(&train_names) {
-            say(bar, format!("rover-sim: warning: {warning}"));
-        }
+        let (train_names, test_names) = self.check_names()?;
         let train_label = set_label(&self.train);
-        // Every name is checked before any world is built.
-        let mut test_names = Vec::new();
-        for names in &self.tests {
-            let expanded = expand_world_set(names)
-                .map_err(|e| anyhow::anyhow!("--test {:?}: {e}", names.join(",")))?;
-            let overlap = expanded.iter().filter(|n| train_names.contains(n)).count();
-            if overlap > 0 {
-                bail!(
-                    "--test {}: {overlap} of its worlds are in the training set",
-                    names.join(",")
-                );
-            }
-            test_names.push((set_label(names), expanded));
-        }
         let _lock = crate::out_lock::OutLock::acquire(&self.out)?;
         // Every output is checked before any world is built (the names are checked).
         for config in &self.configs {
@@ -118,6 +100,7 @@ impl HeldOut {
                 RunDir::under(&self.out, &train_label, &config.algo, seed)?.check_writable()?;
             }
         }
+        let bar = &self.progress;
         say(
             bar,
             format!("rover-sim: building {} training worlds", train_names.len()),
@@ -137,7 +120,6 @@ impl HeldOut {
             );
             test_sets.push((label, resolve_set(&expanded)?));
         }
-        let grid = train_tasks[0].grid_size();
         let keys: Vec<(usize, u64)> = (0..self.configs.len())
             .flat_map(|c| (1..=self.seeds).map(move |s| (c, s)))
             .collect();
@@ -149,82 +131,7 @@ impl HeldOut {
         let runs: Vec<Result<HeldOutRun>> = pool.install(|| {
             keys.par_iter()
                 .map(|&(c, seed)| {
-                    if self.stop.load(std::sync::atomic::Ordering::SeqCst) {
-                        return Err(stopped());
-                    }
-                    let config = &self.configs[c];
-                    let outcome = train_on_set(
-                        &train_tasks,
-                        config,
-                        self.draw,
-                        seed,
-                        self.stop.clone(),
-                        |_| {
-                            bar.inc(1);
-                            std::ops::ControlFlow::Continue(())
-                        },
-                    );
-                    if outcome.stopped_early {
-                        return Err(stopped());
-                    }
-                    let dir = RunDir::under(&self.out, &train_label, &config.algo, seed)?;
-                    let summary = serde_json::json!({
-                        "worlds": self.train, "algo": config.algo, "seed": seed,
-                        "draw": self.draw, "env_steps": outcome.env_steps,
-                        "train_seconds": outcome.train_seconds, "config": config,
-                    });
-                    dir.write_set(&outcome, &summary, grid, &train_label)?;
-                    let policy = &outcome.policy;
-                    let mut tests = Vec::new();
-                    let mut scores = Vec::new();
-                    for (label, tasks) in &test_sets {
-                        let paths: Vec<Vec<Cell>> = tasks
-                            .iter()
-                            .map(|t| greedy_rollout(policy, &t.task))
-                            .collect();
-                        let set_scores: Vec<(String, TaskScore)> = tasks
-                            .iter()
-                            .zip(&paths)
-                            .map(|(t, path)| (t.name.to_string(), TaskScore::of(&t.task, path)))
-                            .collect();
-                        let (driven, driven_reached, driven_collisions) =
-                            drive_sample(tasks, &paths, self.drive_sample)?;
-                        let plain: Vec<TaskScore> =
-                            set_scores.iter().map(|(_, s)| s.clone()).collect();
-                        tests.push(TestResult {
-                            set: label.clone(),
-                            summary: SetSummary::of(&plain),
-                            driven,
-                            driven_reached,
-                            driven_collisions,
-                        });
-                        scores.push(set_scores);
-                    }
-                    say(
-                        bar,
-                        format!(
-                            "rover-sim: {} seed {seed}: {}",
-                            config.algo,
-                            tests
-                                .iter()
-                                .map(|t| format!(
-                                    "{} {}/{}",
-                                    t.set, t.summary.successes, t.summary.tasks
-                                ))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    );
-                    Ok(HeldOutRun {
-                        algo: config.algo.clone(),
-                        seed,
-                        train_seconds: outcome.train_seconds,
-                        env_steps: outcome.env_steps,
-                        env_steps_per_second: outcome.env_steps as f64
-                            / outcome.train_seconds.max(1e-9),
-                        tests,
-                        scores,
-                    })
+                    self.train_and_score(&self.configs[c], seed, &train_tasks, &test_sets)
                 })
                 .collect()
         });
@@ -243,6 +150,129 @@ impl HeldOut {
         let runs: Vec<HeldOutRun> = runs.into_iter().collect::<Result<_>>()?;
         self.write(&train_label, train_names.len(), &test_sets, &runs)?;
         Ok(runs)
+    }
+
+    /// Checks `--seeds` and expands the training and test set names (no test world may be a
+    /// training world), before anything is built: the training names and each test set's
+    /// label with its names.
+    #[allow(clippy::type_complexity)]
+    fn check_names(&self) -> Result<(Vec<WorldName>, Vec<(String, Vec<WorldName>)>)> {
+        let max = super::sweep::MAX_SEEDS;
+        if !(1..=max).contains(&self.seeds) {
+            bail!("--seeds {}: must be between 1 and {max}", self.seeds);
+        }
+        let train_names = expand_world_set(&self.train).map_err(anyhow::Error::msg)?;
+        if let Some(warning) = test_seed_warning(&train_names) {
+            say(&self.progress, format!("rover-sim: warning: {warning}"));
+        }
+        let mut test_names = Vec::new();
+        for names in &self.tests {
+            let expanded = expand_world_set(names)
+                .map_err(|e| anyhow::anyhow!("--test {:?}: {e}", names.join(",")))?;
+            let overlap = expanded.iter().filter(|n| train_names.contains(n)).count();
+            if overlap > 0 {
+                bail!(
+                    "--test {}: {overlap} of its worlds are in the training set",
+                    names.join(",")
+                );
+            }
+            test_names.push((set_label(names), expanded));
+        }
+        Ok((train_names, test_names))
+    }
+
+    /// One run: trains `config` with `seed` on the training worlds, writes its run folder and
+    /// scores its greedy paths on every test set.
+    fn train_and_score(
+        &self,
+        config: &LearnerConfig,
+        seed: u64,
+        train_tasks: &[Task],
+        test_sets: &[(String, Vec<NamedTask>)],
+    ) -> Result<HeldOutRun> {
+        if self.stop.load(std::sync::atomic::Ordering::SeqCst) {
+            return Err(stopped());
+        }
+        let bar = &self.progress;
+        let outcome = train_on_set(
+            train_tasks,
+            config,
+            self.draw,
+            seed,
+            self.stop.clone(),
+            |_| {
+                bar.inc(1);
+                std::ops::ControlFlow::Continue(())
+            },
+        );
+        if outcome.stopped_early {
+            return Err(stopped());
+        }
+        let train_label = set_label(&self.train);
+        let dir = RunDir::under(&self.out, &train_label, &config.algo, seed)?;
+        let summary = serde_json::json!({
+            "worlds": self.train, "algo": config.algo, "seed": seed,
+            "draw": self.draw, "env_steps": outcome.env_steps,
+            "train_seconds": outcome.train_seconds, "config": config,
+        });
+        dir.write_set(&outcome, &summary, train_tasks[0].grid_size(), &train_label)?;
+        let (tests, scores) = self.score(&outcome.policy, test_sets)?;
+        let line: Vec<String> = tests
+            .iter()
+            .map(|t| format!("{} {}/{}", t.set, t.summary.successes, t.summary.tasks))
+            .collect();
+        say(
+            bar,
+            format!(
+                "rover-sim: {} seed {seed}: {}",
+                config.algo,
+                line.join(", ")
+            ),
+        );
+        Ok(HeldOutRun {
+            algo: config.algo.clone(),
+            seed,
+            train_seconds: outcome.train_seconds,
+            env_steps: outcome.env_steps,
+            env_steps_per_second: outcome.env_steps as f64 / outcome.train_seconds.max(1e-9),
+            tests,
+            scores,
+        })
+    }
+
+    /// A trained policy's greedy paths on every test set: each set's summary with its driven
+    /// sample, and every world's score by name.
+    #[allow(clippy::type_complexity)]
+    fn score(
+        &self,
+        policy: &Policy,
+        test_sets: &[(String, Vec<NamedTask>)],
+    ) -> Result<(Vec<TestResult>, Vec<Vec<(String, TaskScore)>>)> {
+        let mut tests = Vec::new();
+        let mut scores = Vec::new();
+        for (label, tasks) in test_sets {
+            let paths: Vec<Vec<Cell>> = tasks
+                .iter()
+                .map(|t| greedy_rollout(policy, &t.task))
+                .collect();
+            let set_scores: Vec<(String, TaskScore)> = tasks
+                .iter()
+                .zip(&paths)
+                .map(|(t, path)| (t.name.to_string(), TaskScore::of(&t.task, path)))
+                .collect();
+            let (driven, driven_reached, driven_collisions) =
+                drive_sample(tasks, &paths, self.drive_sample)?;
+            let plain: Vec<TaskScore> = set_scores.iter().map(|(_, s)| s.clone()).collect();
+            tests.push(TestResult {
+                set: label.clone(),
+                summary: SetSummary::of(&plain),
+                driven,
+                driven_reached,
+                driven_collisions,
+            });
+            scores.push(set_scores);
+        }
+        Ok((tests, scores))
     }
 
     fn write(
