@@ -225,6 +225,27 @@ impl World {
     /// obstacle or the rover's start, a start (Bounce, Wander) with its footprint inside the
     /// arena, clear of every obstacle and of the rover.
     fn check_mover(&self, mover: &Mover, obstacles: &ObstacleIndex) -> Result<(), String> {
+        self.check_mover_numbers(mover)?;
+        match (&mover.behaviour, mover.start) {
+            (Behaviour::Patrol { points, cycle, .. }, _) => {
+                let mut legs: Vec<((f32, f32), (f32, f32))> =
+                    points.windows(2).map(|w| (w[0], w[1])).collect();
+                if *cycle == super::Cycle::Loop
+                    && let (Some(first), Some(last)) = (points.first(), points.last())
+                {
+                    legs.push((*last, *first));
+                }
+                legs.into_iter()
+                    .try_for_each(|leg| self.check_patrol_leg(mover, leg, obstacles))
+            }
+            (_, None) => Err("a Bounce or Wander mover needs `start: (x, y)`".into()),
+            (behaviour, Some(start)) => self.check_mover_start(mover, behaviour, start, obstacles),
+        }
+    }
+
+    /// A mover's numbers: finite, positive sizes and speeds, a patrol's point count, its
+    /// points inside the arena and no two in a row the same.
+    fn check_mover_numbers(&self, mover: &Mover) -> Result<(), String> {
         let finite = |field: &str, v: f32| {
             if v.is_finite() {
                 Ok(())
@@ -302,73 +323,82 @@ impl World {
                 positive("behaviour.turn_every", *turn_every)?;
             }
         }
+        Ok(())
+    }
+
+    /// One leg of a patrol, from `a` to `b`: the mover's footprint swept along it passes over
+    /// neither the rover's start nor a static obstacle.
+    fn check_patrol_leg(
+        &self,
+        mover: &Mover,
+        (a, b): ((f32, f32), (f32, f32)),
+        obstacles: &ObstacleIndex,
+    ) -> Result<(), String> {
         let shape = mover.shape.shape();
         let rover = Ball::new(self.rover.radius);
         let rover_at = Pose::translation(self.start.0, self.start.1);
-        match (&mover.behaviour, mover.start) {
-            (Behaviour::Patrol { points, cycle, .. }, _) => {
-                let mut legs: Vec<((f32, f32), (f32, f32))> =
-                    points.windows(2).map(|w| (w[0], w[1])).collect();
-                if *cycle == super::Cycle::Loop
-                    && let (Some(first), Some(last)) = (points.first(), points.last())
-                {
-                    legs.push((*last, *first));
-                }
-                for (a, b) in legs {
-                    let heading = (b.1 - a.1).atan2(b.0 - a.0);
-                    let from = Mover::pose_at(a.0, a.1, heading);
-                    let motion = Vector::new(b.0 - a.0, b.1 - a.1);
-                    if sweep_hits(&from, motion, &*shape, &rover_at, &rover) {
-                        return Err(format!(
-                            "its patrol from ({}, {}) to ({}, {}) passes over the rover's start",
-                            a.0, a.1, b.0, b.1
-                        ));
-                    }
-                    // The footprint at any point of the leg, with a margin for rounding.
-                    let r = mover.shape.bounding_radius() + 1e-3;
-                    let leg = (
-                        a.0.min(b.0) - r,
-                        a.1.min(b.1) - r,
-                        a.0.max(b.0) + r,
-                        a.1.max(b.1) + r,
-                    );
-                    for (k, (pose, obstacle_shape)) in obstacles.near(leg) {
-                        if sweep_hits(&from, motion, &*shape, pose, &**obstacle_shape) {
-                            return Err(format!(
-                                "its patrol from ({}, {}) to ({}, {}) runs into obstacle {k}",
-                                a.0, a.1, b.0, b.1
-                            ));
-                        }
-                    }
-                }
+        let heading = (b.1 - a.1).atan2(b.0 - a.0);
+        let from = Mover::pose_at(a.0, a.1, heading);
+        let motion = Vector::new(b.0 - a.0, b.1 - a.1);
+        if sweep_hits(&from, motion, &*shape, &rover_at, &rover) {
+            return Err(format!(
+                "its patrol from ({}, {}) to ({}, {}) passes over the rover's start",
+                a.0, a.1, b.0, b.1
+            ));
+        }
+        // The footprint at any point of the leg, with a margin for rounding.
+        let r = mover.shape.bounding_radius() + 1e-3;
+        let leg = (
+            a.0.min(b.0) - r,
+            a.1.min(b.1) - r,
+            a.0.max(b.0) + r,
+            a.1.max(b.1) + r,
+        );
+        for (k, (pose, obstacle_shape)) in obstacles.near(leg) {
+            if sweep_hits(&from, motion, &*shape, pose, &**obstacle_shape) {
+                return Err(format!(
+                    "its patrol from ({}, {}) to ({}, {}) runs into obstacle {k}",
+                    a.0, a.1, b.0, b.1
+                ));
             }
-            (_, None) => {
-                return Err("a Bounce or Wander mover needs `start: (x, y)`".into());
-            }
-            (behaviour, Some((x, y))) => {
-                let r = mover.shape.bounding_radius();
-                if x - r < 0.0 || y - r < 0.0 || x + r > width || y + r > height {
-                    return Err(format!(
-                        "its footprint at start ({x}, {y}) crosses the arena's edge"
-                    ));
-                }
-                let heading = match behaviour {
-                    Behaviour::Bounce { velocity } => velocity.1.atan2(velocity.0),
-                    _ => 0.0,
-                };
-                let at = Mover::pose_at(x, y, heading);
-                if overlaps(&at, &*shape, &rover_at, &rover) {
-                    return Err(format!(
-                        "it starts at ({x}, {y}) on top of the rover's start"
-                    ));
-                }
-                for (k, (pose, obstacle_shape)) in
-                    obstacles.near((x - r - 1e-3, y - r - 1e-3, x + r + 1e-3, y + r + 1e-3))
-                {
-                    if overlaps(&at, &*shape, pose, &**obstacle_shape) {
-                        return Err(format!("it starts at ({x}, {y}) inside obstacle {k}"));
-                    }
-                }
+        }
+        Ok(())
+    }
+
+    /// A Bounce's or Wander's start: its footprint inside the arena, off the rover's start
+    /// and off every static obstacle.
+    fn check_mover_start(
+        &self,
+        mover: &Mover,
+        behaviour: &Behaviour,
+        (x, y): (f32, f32),
+        obstacles: &ObstacleIndex,
+    ) -> Result<(), String> {
+        let (width, height) = self.size;
+        let shape = mover.shape.shape();
+        let rover = Ball::new(self.rover.radius);
+        let rover_at = Pose::translation(self.start.0, self.start.1);
+        let r = mover.shape.bounding_radius();
+        if x - r < 0.0 || y - r < 0.0 || x + r > width || y + r > height {
+            return Err(format!(
+                "its footprint at start ({x}, {y}) crosses the arena's edge"
+            ));
+        }
+        let heading = match behaviour {
+            Behaviour::Bounce { velocity } => velocity.1.atan2(velocity.0),
+            _ => 0.0,
+        };
+        let at = Mover::pose_at(x, y, heading);
+        if overlaps(&at, &*shape, &rover_at, &rover) {
+            return Err(format!(
+                "it starts at ({x}, {y}) on top of the rover's start"
+            ));
+        }
+        for (k, (pose, obstacle_shape)) in
+            obstacles.near((x - r - 1e-3, y - r - 1e-3, x + r + 1e-3, y + r + 1e-3))
+        {
+            if overlaps(&at, &*shape, pose, &**obstacle_shape) {
+                return Err(format!("it starts at ({x}, {y}) inside obstacle {k}"));
             }
         }
         Ok(())
