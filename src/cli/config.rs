@@ -1,14 +1,16 @@
 //! From what the user typed to validated configs, checked before anything is written: the
 //! learner settings (`--set`, `--episodes`, `--reward`), the world and its task, a saved
-//! policy that must fit the world, the main job's config and where its log goes.
+//! policy that must fit the world, the main job's config and where its log goes, and the
+//! `drive` command's config.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 
-use super::args::{LearnerArgs, RunArgs};
+use super::args::{DriveArgs, DrivePlanner, LearnerArgs, RunArgs};
 use crate::eval::LearnerFlags;
 use crate::grid::Task;
+use crate::plan::DriveSettings;
 use crate::rl::{Algo, LearnerConfig, Policy};
 use crate::sim::NavigatorConfig;
 use crate::viz::LogTarget;
@@ -180,6 +182,63 @@ pub enum PlannerSource {
     Train(Vec<LearnerConfig>),
     /// A saved policy.
     Policy(Box<Policy>),
+}
+
+/// The validated `drive` command: the world, the policy whose path is driven (A*'s when
+/// `None`), the drive's settings and where its log goes.
+#[derive(Clone, Debug)]
+pub struct DriveJob {
+    /// The world.
+    pub world: World,
+    /// Its grid task.
+    pub task: Task,
+    /// The policy to drive, if not A*.
+    pub policy: Option<Policy>,
+    /// Smoothing, closed loop, seed and the navigator's settings.
+    pub settings: DriveSettings,
+    /// The .rrd file to save, if any.
+    pub save: Option<PathBuf>,
+}
+
+impl DriveJob {
+    /// Checks `drive`'s flags together: `--save` is a file, `--planner` and `--policy` agree,
+    /// `--nav` has movers to repair around and its settings are valid.
+    pub fn from_args(args: &DriveArgs) -> Result<DriveJob> {
+        let (world, task) = resolve_world(&args.world)?;
+        if let Some(path) = &args.save
+            && path.is_dir()
+        {
+            bail!("--save {}: is a folder, expected FILE.rrd", path.display());
+        }
+        let policy = match (args.planner, &args.policy) {
+            (None | Some(DrivePlanner::Policy), Some(path)) => Some(load_policy(path, &task)?),
+            (Some(DrivePlanner::Policy), None) => bail!("--planner policy needs --policy FILE"),
+            (Some(DrivePlanner::Astar), Some(_)) => {
+                bail!("--policy FILE drives a policy's path; it cannot go with --planner astar")
+            }
+            (None | Some(DrivePlanner::Astar), None) => None,
+        };
+        if !args.nav.is_empty() && world.movers.is_empty() {
+            bail!(
+                "--nav: {} has no movers, so the drive has nothing to repair around",
+                world.name
+            );
+        }
+        let settings = DriveSettings {
+            smooth: args.smooth,
+            replan: args.replan,
+            seed: args.seed,
+            navigator: navigator_config(&args.nav)?,
+            policy_pilot: args.closed_loop,
+        };
+        Ok(DriveJob {
+            world,
+            task,
+            policy,
+            settings,
+            save: args.save.clone(),
+        })
+    }
 }
 
 /// The validated main job: everything `run` needs, checked before anything is written.

@@ -4,69 +4,28 @@
 
 use std::io::Write;
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 
-use crate::cli::config::{load_policy, navigator_config, resolve_world};
-use crate::cli::{DriveArgs, DrivePlanner};
-use crate::plan::{DriveSettings, drive_with, plan_path};
-use crate::report::{PlannerReport, Report};
+use crate::cli::DriveArgs;
+use crate::cli::config::DriveJob;
+use crate::plan::{Drive, drive_with, plan_path};
+use crate::report::{ExecutionReport, PlannerReport, Report};
+use crate::rl::GreedyPath;
 use crate::viz::{self, LogTarget, Recording};
 
 /// Drives the path of `--planner` on `--world` and prints the report.
 pub fn drive(args: &DriveArgs) -> Result<()> {
-    let (world, task) = resolve_world(&args.world)?;
-    if let Some(path) = &args.save
-        && path.is_dir()
-    {
-        bail!("--save {}: is a folder, expected FILE.rrd", path.display());
-    }
-    let policy = match (args.planner, &args.policy) {
-        (None | Some(DrivePlanner::Policy), Some(path)) => Some(load_policy(path, &task)?),
-        (Some(DrivePlanner::Policy), None) => bail!("--planner policy needs --policy FILE"),
-        (Some(DrivePlanner::Astar), Some(_)) => {
-            bail!("--policy FILE drives a policy's path; it cannot go with --planner astar")
-        }
-        (None | Some(DrivePlanner::Astar), None) => None,
-    };
-    if !args.nav.is_empty() && world.movers.is_empty() {
-        bail!(
-            "--nav: {} has no movers, so the drive has nothing to repair around",
-            world.name
-        );
-    }
-    let (path, plan_seconds) = plan_path(&task, policy.as_ref());
-    let settings = DriveSettings {
-        smooth: args.smooth,
-        replan: args.replan,
-        seed: args.seed,
-        navigator: navigator_config(&args.nav)?,
-        policy_pilot: args.closed_loop,
-    };
-    let driven = drive_with(&world, &task, &path.cells, &settings, policy.as_ref());
-    let mut report = Report::new(&world.name, &task);
-    let planner = match &policy {
+    let job = DriveJob::from_args(args)?;
+    let (world, task, policy) = (&job.world, &job.task, job.policy.as_ref());
+    let (path, plan_seconds) = plan_path(task, policy);
+    let driven = drive_with(world, task, &path.cells, &job.settings, policy);
+    let mut report = Report::new(&world.name, task);
+    let planner = match policy {
         Some(policy) => PlannerReport::loaded(policy, &path, args.seed, plan_seconds)?,
-        None => PlannerReport::astar(&task, plan_seconds),
+        None => PlannerReport::astar(task, plan_seconds),
     };
-    if let Some(file) = &args.save {
-        let names = vec![planner.algo.clone()];
-        let recording = Recording::open(
-            &LogTarget::Save(file.clone()),
-            &world.name,
-            viz::blueprint(&names, viz::SIM_TIME),
-        )?;
-        let rec = recording.stream();
-        viz::log_scene(rec, &world, &task)?;
-        viz::log_plan(
-            rec,
-            &task.grid,
-            &planner.algo,
-            &path.cells,
-            &driven.waypoints,
-        )?;
-        viz::log_drive(rec, &world, &driven.trajectory)?;
-        viz::log_dynamic(rec, &world, &task.grid, &driven.trajectory, &path.cells)?;
-        report.rrd = recording.finish()?.map(|p| p.display().to_string());
+    if let Some(file) = &job.save {
+        report.rrd = save_log(&job, file, &planner.algo, &path, &driven)?;
     }
     report.planner = Some(planner);
     let execution = driven.report()?;
@@ -76,10 +35,45 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         writeln!(out, "{}", serde_json::to_string(&report)?)?;
         return Ok(());
     }
-    let planner_name = policy
-        .as_ref()
-        .map_or("A*".to_string(), |p| p.config().algo.clone());
-    let e = &execution;
+    print_drive(&mut out, &job, &report, &path, &driven, &execution)?;
+    Ok(())
+}
+
+/// Writes the drive's Rerun log to `file`: the scene, the plan, the drive and, with movers,
+/// what the rover sensed. Returns the file written.
+fn save_log(
+    job: &DriveJob,
+    file: &std::path::Path,
+    algo: &str,
+    path: &GreedyPath,
+    driven: &Drive,
+) -> Result<Option<String>> {
+    let (world, task) = (&job.world, &job.task);
+    let names = vec![algo.to_string()];
+    let recording = Recording::open(
+        &LogTarget::Save(file.to_path_buf()),
+        &world.name,
+        viz::blueprint(&names, viz::SIM_TIME),
+    )?;
+    let rec = recording.stream();
+    viz::log_scene(rec, world, task)?;
+    viz::log_plan(rec, &task.grid, algo, &path.cells, &driven.waypoints)?;
+    viz::log_drive(rec, world, &driven.trajectory)?;
+    viz::log_dynamic(rec, world, &task.grid, &driven.trajectory, &path.cells)?;
+    Ok(recording.finish()?.map(|p| p.display().to_string()))
+}
+
+/// The drive's report as text, one line per figure.
+fn print_drive(
+    out: &mut std::io::StdoutLock,
+    job: &DriveJob,
+    report: &Report,
+    path: &GreedyPath,
+    driven: &Drive,
+    e: &ExecutionReport,
+) -> Result<()> {
+    let policy = job.policy.as_ref();
+    let planner_name = policy.map_or("A*".to_string(), |p| p.config().algo.clone());
     let trajectory = &driven.trajectory;
     writeln!(out, "world           {}", report.world)?;
     writeln!(
@@ -88,7 +82,11 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         path.moves(),
         driven.waypoints.points().len(),
         driven.waypoints.length(),
-        if args.smooth { ", smoothed" } else { "" }
+        if job.settings.smooth {
+            ", smoothed"
+        } else {
+            ""
+        }
     )?;
     writeln!(out, "outcome         {}", e.outcome)?;
     writeln!(out, "collisions      {}", e.collisions)?;
@@ -109,13 +107,13 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         }
         Ok(())
     };
-    list(&mut out, false)?;
+    list(out, false)?;
     if let Some(clearance) = e.min_mover_clearance_m {
         writeln!(out, "mover contacts  {}", e.mover_collisions)?;
-        list(&mut out, true)?;
+        list(out, true)?;
         writeln!(out, "closest mover   {clearance:.3} m")?;
     }
-    if args.replan {
+    if job.settings.replan {
         writeln!(
             out,
             "replans         {}{}",
@@ -123,7 +121,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
             e.repairs_by_planner()
         )?;
         writeln!(out, "stopped         {:.2} s", e.stopped_seconds)?;
-        if let Some(policy) = &policy
+        if let Some(policy) = policy
             && !policy.config().encoding.sees_grid()
         {
             writeln!(
