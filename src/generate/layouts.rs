@@ -355,37 +355,55 @@ fn maze(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
 /// table or a pillar in some rooms.
 fn rooms(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
     let min_room = (f.passage + 4).max(5);
-    let splits = |n: usize, rng: &mut ChaCha8Rng| -> Vec<usize> {
-        let most = ((n + 1) / (min_room + 1)).max(1);
-        let parts = if most >= 2 {
-            rng.random_range(2..=most.min(5))
-        } else {
-            1
-        };
-        (1..parts)
-            .map(|k| {
-                let at = (k * n) / parts;
-                let jitter = rng.random_range(-1..=1i32);
-                (at as i32 + jitter).clamp(1, n as i32 - 2) as usize
-            })
-            .collect()
-    };
-    let xs = splits(f.cols, rng);
-    let ys = splits(f.rows, rng);
+    let xs = wall_lines(f.cols, min_room, rng);
+    let ys = wall_lines(f.rows, min_room, rng);
+    let plan = RoomPlan { f, xs, ys };
     let (cols, rows) = (f.cols, f.rows);
     let mut wall = vec![false; cols * rows];
-    for &c in &xs {
+    for &c in &plan.xs {
         for r in 0..rows {
             wall[r * cols + c] = true;
         }
     }
-    for &r in &ys {
+    for &r in &plan.ys {
         for c in 0..cols {
             wall[r * cols + c] = true;
         }
     }
-    // Room (i, j) spans the cells between consecutive wall lines.
-    let bounds = |lines: &[usize], n: usize, i: usize| -> (usize, usize) {
+    plan.open_doors(&mut wall, density, rng);
+    let mut obstacles = f.wall_boxes(&wall);
+    plan.furnish(&mut obstacles, rng);
+    obstacles
+}
+
+/// Where the wall lines across `n` cells go: 2 to 5 rooms of at least `min_room` cells where
+/// they fit (one room otherwise), each line jittered by a cell.
+fn wall_lines(n: usize, min_room: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let most = ((n + 1) / (min_room + 1)).max(1);
+    let parts = if most >= 2 {
+        rng.random_range(2..=most.min(5))
+    } else {
+        1
+    };
+    (1..parts)
+        .map(|k| {
+            let at = (k * n) / parts;
+            let jitter = rng.random_range(-1..=1i32);
+            (at as i32 + jitter).clamp(1, n as i32 - 2) as usize
+        })
+        .collect()
+}
+
+/// The rooms of [`rooms`]: the wall columns `xs` and rows `ys` of a frame.
+struct RoomPlan<'a> {
+    f: &'a Frame,
+    xs: Vec<usize>,
+    ys: Vec<usize>,
+}
+
+impl RoomPlan<'_> {
+    /// The cells of room `i` along an axis between consecutive wall `lines` (of `n` cells).
+    fn bounds(lines: &[usize], n: usize, i: usize) -> (usize, usize) {
         let lo = if i == 0 { 0 } else { lines[i - 1] + 1 };
         let hi = if i == lines.len() {
             n - 1
@@ -393,88 +411,104 @@ fn rooms(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
             lines[i] - 1
         };
         (lo, hi)
-    };
-    let (nx, ny) = (xs.len() + 1, ys.len() + 1);
-    let door =
-        |wall: &mut Vec<bool>, rng: &mut ChaCha8Rng, i: usize, j: usize, horizontal: bool| {
-            // horizontal: through the wall column between rooms (i, j) and (i+1, j).
-            let (lo, hi) = if horizontal {
-                bounds(&ys, rows, j)
+    }
+
+    /// Room (i, j)'s columns and rows.
+    fn room(&self, i: usize, j: usize) -> ((usize, usize), (usize, usize)) {
+        (
+            Self::bounds(&self.xs, self.f.cols, i),
+            Self::bounds(&self.ys, self.f.rows, j),
+        )
+    }
+
+    /// A doorway between room (i, j) and (i+1, j) (`horizontal`: through the wall column)
+    /// or (i, j+1), at a random place along the wall.
+    fn door(&self, wall: &mut [bool], rng: &mut ChaCha8Rng, i: usize, j: usize, horizontal: bool) {
+        let ((c0, c1), (r0, r1)) = self.room(i, j);
+        let (lo, hi) = if horizontal { (r0, r1) } else { (c0, c1) };
+        let span = hi + 1 - lo;
+        let width = self.f.passage.min(span);
+        let offset = lo + rng.random_range(0..=span - width);
+        for k in offset..offset + width {
+            let (c, r) = if horizontal {
+                (self.xs[i], k)
             } else {
-                bounds(&xs, cols, i)
+                (k, self.ys[j])
             };
-            let span = hi + 1 - lo;
-            let width = f.passage.min(span);
-            let offset = lo + rng.random_range(0..=span - width);
-            for k in offset..offset + width {
-                let (c, r) = if horizontal { (xs[i], k) } else { (k, ys[j]) };
-                wall[r * cols + c] = false;
-            }
-        };
-    let mut edges: Vec<(usize, usize, bool)> = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            if i + 1 < nx {
-                edges.push((i, j, true));
-            }
-            if j + 1 < ny {
-                edges.push((i, j, false));
-            }
+            wall[r * self.f.cols + c] = false;
         }
     }
-    // A random spanning tree of doors (Kruskal over shuffled edges), then extra doors.
-    let mut parent: Vec<usize> = (0..nx * ny).collect();
-    fn root(parent: &mut [usize], mut a: usize) -> usize {
-        while parent[a] != a {
-            parent[a] = parent[parent[a]];
-            a = parent[a];
-        }
-        a
-    }
-    for k in (1..edges.len()).rev() {
-        edges.swap(k, rng.random_range(0..=k));
-    }
-    for (i, j, h) in edges {
-        let (a, b) = (
-            j * nx + i,
-            if h { j * nx + i + 1 } else { (j + 1) * nx + i },
-        );
-        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-        if ra != rb {
-            parent[ra] = rb;
-            door(&mut wall, rng, i, j, h);
-        } else if rng.random::<f32>() >= density {
-            door(&mut wall, rng, i, j, h);
-        }
-    }
-    let mut obstacles = f.wall_boxes(&wall);
-    let clear = f.passage + 1;
-    for j in 0..ny {
-        for i in 0..nx {
-            let (c0, c1) = bounds(&xs, cols, i);
-            let (r0, r1) = bounds(&ys, rows, j);
-            if c1 < c0 + 2 * clear + 1 || r1 < r0 + 2 * clear + 1 || !rng.random_bool(0.5) {
-                continue;
-            }
-            let c = rng.random_range(c0 + clear..=c1 - clear);
-            let r = rng.random_range(r0 + clear..=r1 - clear);
-            let (x, y) = ((c as f32 + 0.5) * f.cw, (r as f32 + 0.5) * f.ch);
-            obstacles.push(if rng.random_bool(0.5) {
-                Obstacle::Box {
-                    center: (x, y),
-                    half_extents: (
-                        f.cw * rng.random_range(0.4..1.2f32),
-                        f.ch * rng.random_range(0.3..0.8f32),
-                    ),
-                    angle: rng.random_range(-0.4..0.4f32),
+
+    /// A random spanning tree of doors (Kruskal over shuffled walls), then a door in each
+    /// other wall with probability `1 - density`.
+    fn open_doors(&self, wall: &mut [bool], density: f32, rng: &mut ChaCha8Rng) {
+        let (nx, ny) = (self.xs.len() + 1, self.ys.len() + 1);
+        let mut edges: Vec<(usize, usize, bool)> = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                if i + 1 < nx {
+                    edges.push((i, j, true));
                 }
-            } else {
-                Obstacle::Circle {
-                    center: (x, y),
-                    radius: f.cw.min(f.ch) * rng.random_range(0.3..0.6f32),
+                if j + 1 < ny {
+                    edges.push((i, j, false));
                 }
-            });
+            }
+        }
+        let mut parent: Vec<usize> = (0..nx * ny).collect();
+        fn root(parent: &mut [usize], mut a: usize) -> usize {
+            while parent[a] != a {
+                parent[a] = parent[parent[a]];
+                a = parent[a];
+            }
+            a
+        }
+        for k in (1..edges.len()).rev() {
+            edges.swap(k, rng.random_range(0..=k));
+        }
+        for (i, j, h) in edges {
+            let (a, b) = (
+                j * nx + i,
+                if h { j * nx + i + 1 } else { (j + 1) * nx + i },
+            );
+            let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+            if ra != rb {
+                parent[ra] = rb;
+                self.door(wall, rng, i, j, h);
+            } else if rng.random::<f32>() >= density {
+                self.door(wall, rng, i, j, h);
+            }
         }
     }
-    obstacles
+
+    /// A table (a box) or a pillar (a disc) in half the rooms with room around it.
+    fn furnish(&self, obstacles: &mut Vec<Obstacle>, rng: &mut ChaCha8Rng) {
+        let f = self.f;
+        let clear = f.passage + 1;
+        for j in 0..self.ys.len() + 1 {
+            for i in 0..self.xs.len() + 1 {
+                let ((c0, c1), (r0, r1)) = self.room(i, j);
+                if c1 < c0 + 2 * clear + 1 || r1 < r0 + 2 * clear + 1 || !rng.random_bool(0.5) {
+                    continue;
+                }
+                let c = rng.random_range(c0 + clear..=c1 - clear);
+                let r = rng.random_range(r0 + clear..=r1 - clear);
+                let (x, y) = ((c as f32 + 0.5) * f.cw, (r as f32 + 0.5) * f.ch);
+                obstacles.push(if rng.random_bool(0.5) {
+                    Obstacle::Box {
+                        center: (x, y),
+                        half_extents: (
+                            f.cw * rng.random_range(0.4..1.2f32),
+                            f.ch * rng.random_range(0.3..0.8f32),
+                        ),
+                        angle: rng.random_range(-0.4..0.4f32),
+                    }
+                } else {
+                    Obstacle::Circle {
+                        center: (x, y),
+                        radius: f.cw.min(f.ch) * rng.random_range(0.3..0.6f32),
+                    }
+                });
+            }
+        }
+    }
 }
