@@ -94,12 +94,71 @@ impl Visited<'_> {
         self.came_from[s] = from as u32;
         self.cost[s] = cost;
     }
+
+    /// The cells from the start to state `s` (one per step), then downhill on the static
+    /// `distance` beyond the horizon to `goal`; `None` if that descent is cut off.
+    fn path_to(
+        &self,
+        s: usize,
+        grid: &OccupancyGrid,
+        distance: &[u32],
+        goal: Cell,
+    ) -> Option<Vec<Cell>> {
+        let n = grid.cols() * grid.rows();
+        let cell = grid.cell_of_index(s % n);
+        let mut cells = vec![cell];
+        let mut at = s;
+        while let Some(from) = self.get(at).filter(|f| *f != at) {
+            at = from;
+            cells.push(grid.cell_of_index(at % n));
+        }
+        cells.reverse();
+        let mut last = cell;
+        while last != goal {
+            let here = distance[grid.index(last)];
+            last = grid
+                .free_neighbours(last)
+                .find(|c| distance[grid.index(*c)] < here)?;
+            cells.push(last);
+        }
+        Some(cells)
+    }
+
+    /// Whether state `s` was reached by waiting in its cell ever since the start (of `n`
+    /// cells per step).
+    fn only_waited(&self, s: usize, n: usize) -> bool {
+        let index = s % n;
+        let mut at = s;
+        loop {
+            match self.get(at) {
+                Some(from) if from == at => break true,
+                Some(from) if from % n == index => at = from,
+                _ => break false,
+            }
+        }
+    }
 }
 
 impl Planner {
     /// A planner with no memory yet.
     pub fn new() -> Planner {
         Planner::default()
+    }
+
+    /// Room for `states` (cell, step) states, all unvisited: a new generation of the stamps
+    /// (they are cleared only when the generation wraps round).
+    fn begin(&mut self, states: usize) {
+        if self.stamp.len() < states {
+            self.stamp = vec![0; states];
+            self.came_from = vec![0; states];
+            self.cost = vec![0; states];
+            self.generation = 0;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.fill(0);
+            self.generation = 1;
+        }
     }
 
     /// The cheapest way from `start` to `goal` (one entry per step, so a wait repeats a
@@ -120,18 +179,7 @@ impl Planner {
     ) -> Option<Vec<Cell>> {
         let n = grid.cols() * grid.rows();
         let horizon = occupancy.horizon();
-        let states = n * (horizon + 1);
-        if self.stamp.len() < states {
-            self.stamp = vec![0; states];
-            self.came_from = vec![0; states];
-            self.cost = vec![0; states];
-            self.generation = 0;
-        }
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.stamp.fill(0);
-            self.generation = 1;
-        }
+        self.begin(n * (horizon + 1));
         let mut visited = Visited {
             came_from: &mut self.came_from,
             cost: &mut self.cost,
@@ -158,35 +206,10 @@ impl Planner {
             }
             let cell = grid.cell_of_index(index);
             if cell == goal || step == horizon {
-                let mut cells = vec![cell];
-                let mut at = s;
-                while let Some(from) = visited.get(at).filter(|f| *f != at) {
-                    at = from;
-                    cells.push(grid.cell_of_index(at % n));
-                }
-                cells.reverse();
-                // Beyond the horizon: downhill on the static distance.
-                let mut last = cell;
-                while last != goal {
-                    let here = distance[grid.index(last)];
-                    last = grid
-                        .free_neighbours(last)
-                        .find(|c| distance[grid.index(*c)] < here)?;
-                    cells.push(last);
-                }
-                return Some(cells);
+                return visited.path_to(s, grid, distance, goal);
             }
             // Still in the start cell since the start (only waits so far)?
-            let at_start = cell == start && {
-                let mut at = s;
-                loop {
-                    match visited.get(at) {
-                        Some(from) if from == at => break true,
-                        Some(from) if from % n == index => at = from,
-                        _ => break false,
-                    }
-                }
-            };
+            let at_start = cell == start && visited.only_waited(s, n);
             let moves = grid.free_neighbours(cell).chain(std::iter::once(cell));
             for next in moves {
                 let j = grid.index(next);
