@@ -13,7 +13,7 @@ use rerun::{
 use super::SIM_TIME;
 use super::frame::{CIRCLE_SEGMENTS, cell_point, map, rgb};
 use crate::grid::{Cell, OccupancyGrid};
-use crate::sim::{Guard, MoverPose, Scan, Trajectory};
+use crate::sim::{Guard, MoverPose, Replan, Scan, Trajectory};
 use crate::world::{MoverShape, World};
 
 /// Mover footprints are logged every this many samples (20 Hz at the default 60 Hz step).
@@ -151,6 +151,14 @@ fn log_perception(
     if seen.scans.is_empty() {
         return Ok(());
     }
+    log_scans(rec, &seen.scans)?;
+    log_observed(rec, grid, &seen.observed)?;
+    log_repairs(rec, grid, first_plan, &seen.replans)?;
+    log_guard(rec, trajectory)
+}
+
+/// Each scan's hit points, and its beams at every `BEAMS_EVERY`-th scan.
+fn log_scans(rec: &RecordingStream, scans: &[Scan]) -> RecordingStreamResult<()> {
     rec.log_static(
         "rover/lidar/points",
         &Points2D::update_fields()
@@ -165,7 +173,7 @@ fn log_perception(
             .with_radii([Radius::new_ui_points(0.5)])
             .with_draw_order(30.0),
     )?;
-    for (k, scan) in seen.scans.iter().enumerate() {
+    for (k, scan) in scans.iter().enumerate() {
         rec.set_duration_secs(SIM_TIME, scan.t);
         rec.log("rover/lidar/points", &Points2D::new(lidar_hits(scan)))?;
         if k % BEAMS_EVERY == 0 {
@@ -181,6 +189,15 @@ fn log_perception(
             rec.log("rover/lidar/beams", &LineStrips2D::new(beams))?;
         }
     }
+    Ok(())
+}
+
+/// The cells marked near dynamic returns, after each scan.
+fn log_observed(
+    rec: &RecordingStream,
+    grid: &OccupancyGrid,
+    observed: &[(f64, Vec<Cell>)],
+) -> RecordingStreamResult<()> {
     rec.log_static(
         "rover/observed",
         &Boxes2D::update_fields()
@@ -188,7 +205,7 @@ fn log_perception(
             .with_draw_order(6.0),
     )?;
     let (w, h) = grid.cell_size();
-    for (t, cells) in &seen.observed {
+    for (t, cells) in observed {
         rec.set_duration_secs(SIM_TIME, *t);
         let centres: Vec<[f32; 2]> = cells.iter().map(|c| cell_point(grid, *c)).collect();
         rec.log(
@@ -196,6 +213,16 @@ fn log_perception(
             &Boxes2D::from_centers_and_half_sizes(centres, [(0.5 * w, 0.5 * h)]),
         )?;
     }
+    Ok(())
+}
+
+/// The plan being followed, from the first to each repair, and a line per repair.
+fn log_repairs(
+    rec: &RecordingStream,
+    grid: &OccupancyGrid,
+    first_plan: &[Cell],
+    replans: &[Replan],
+) -> RecordingStreamResult<()> {
     rec.log_static(
         "plan/current",
         &LineStrips2D::update_fields()
@@ -207,7 +234,7 @@ fn log_perception(
         |cells: &[Cell]| -> Vec<[f32; 2]> { cells.iter().map(|c| cell_point(grid, *c)).collect() };
     rec.set_duration_secs(SIM_TIME, 0.0);
     rec.log("plan/current", &LineStrips2D::new([strip(first_plan)]))?;
-    for (i, replan) in seen.replans.iter().enumerate() {
+    for (i, replan) in replans.iter().enumerate() {
         rec.set_duration_secs(SIM_TIME, replan.t);
         rec.log("plan/current", &LineStrips2D::new([strip(&replan.cells)]))?;
         rec.log(
@@ -224,6 +251,12 @@ fn log_perception(
             .with_level(TextLogLevel::INFO),
         )?;
     }
+    Ok(())
+}
+
+/// The guard as a step function over the drive (0 go, 1 slow, 2 stop).
+fn log_guard(rec: &RecordingStream, trajectory: &Trajectory) -> RecordingStreamResult<()> {
+    let seen = &trajectory.perception;
     rec.log_static(
         "rover/guard",
         &SeriesLines::new().with_names(["guard (0 go, 1 slow, 2 stop)"]),
