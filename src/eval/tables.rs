@@ -168,7 +168,6 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
         .iter()
         .map(|a| AlgoSummary::new(results, name, a))
         .collect();
-    let base = summaries.iter().find(|s| s.algo == "ddqn");
     let (step_table, reward_table) = match name {
         "simple" => (" (paper Table 2)", " (paper Table 3)"),
         "complex" => (" (paper Table 4)", " (paper Table 5)"),
@@ -188,13 +187,23 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
         world.shortest_path
     );
 
-    let _ = writeln!(md, "### Step convergence{step_table}\n");
+    step_convergence_table(md, name, &summaries, step_table);
+    reward_convergence_table(md, name, &summaries, reward_table);
+    optimal_path_table(md, world, &summaries);
+    md.push('\n');
+    ablation_table(md, name, &summaries);
+}
+
+/// Episodes to step convergence per planner, beside DDQN and the paper.
+fn step_convergence_table(md: &mut String, name: &str, summaries: &[AlgoSummary], title: &str) {
+    let base = summaries.iter().find(|s| s.algo == "ddqn");
+    let _ = writeln!(md, "### Step convergence{title}\n");
     let _ = writeln!(
         md,
         "| algorithm | episodes to step convergence | converged | vs ddqn | paper | paper vs ddqn |\n\
          |---|---|---|---|---|---|"
     );
-    for s in &summaries {
+    for s in summaries {
         let paper = paper_row(name, &s.algo);
         let _ = writeln!(
             md,
@@ -207,10 +216,14 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
             paper.map_or(NONE, |p| p.step.1),
         );
     }
+}
 
+/// Episodes to reward convergence and the average reward after it, beside DDQN and the paper.
+fn reward_convergence_table(md: &mut String, name: &str, summaries: &[AlgoSummary], title: &str) {
+    let base = summaries.iter().find(|s| s.algo == "ddqn");
     let _ = writeln!(
         md,
-        "\n### Reward convergence and average reward after convergence{reward_table}\n"
+        "\n### Reward convergence and average reward after convergence{title}\n"
     );
     let _ = writeln!(
         md,
@@ -218,7 +231,7 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
          | average reward after convergence | vs ddqn | paper | paper vs ddqn |\n\
          |---|---|---|---|---|---|---|---|---|---|"
     );
-    for s in &summaries {
+    for s in summaries {
         let paper = paper_row(name, &s.algo);
         let _ = writeln!(
             md,
@@ -235,7 +248,11 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
             paper.map_or(NONE, |p| p.avg_reward.1),
         );
     }
+}
 
+/// How many runs found the A* length, and their path lengths, beside the paper's paths.
+fn optimal_path_table(md: &mut String, world: &WorldMap, summaries: &[AlgoSummary]) {
+    let name = world.name.as_str();
     let _ = writeln!(md, "\n### Optimal path\n");
     let _ = writeln!(
         md,
@@ -248,7 +265,7 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
         "| algorithm | optimal path | reaches goal | path moves | paper path | train seconds |\n\
          |---|---|---|---|---|---|"
     );
-    for s in &summaries {
+    for s in summaries {
         let optimal = |yes: bool| if yes { "optimal" } else { "not optimal" };
         let paper = match (paper_row(name, &s.algo), paper_ablation(name, &s.algo)) {
             (Some(p), _) => format!("{} moves ({})", p.path.0, optimal(p.path.1)),
@@ -269,8 +286,6 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
             cell(s.train_seconds, 1),
         );
     }
-    md.push('\n');
-    ablation_table(md, name, &summaries);
 }
 
 /// Table 6: the two ablations against `iddqn`, when `iddqn` and one of them were run.
