@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 use super::Shard;
-use super::results::{Results, RunKey};
+use super::results::{Results, RunKey, SweepHeader};
 use super::sweep::write_outputs;
 use crate::atomic_write::{create_folder, write_atomically};
 use crate::input_file::MAX_RUN_FILE_BYTES;
@@ -20,19 +20,54 @@ use crate::rundir::RunDir;
 /// Refuses shards of different sweeps, missing or repeated shards, and shards whose runs do
 /// not match their slice.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
-    let Some(first_dir) = dirs.first() else {
+    if dirs.is_empty() {
         bail!("eval merge: no folders given (eval merge DIR... --out DIR)");
-    };
+    }
     let shards: Vec<Results> = dirs
         .iter()
         .map(|d| Results::load(d))
         .collect::<Result<_>>()?;
     check_out_outside(dirs, out)?;
+    let header = check_shards(dirs, &shards)?;
+    let runs = collect_runs(dirs, &shards, &header)?;
+    let _lock = crate::out_lock::OutLock::acquire(out)?;
+    for (key, (report, dir)) in &runs {
+        let name = header.run_dir_name(*key);
+        let from = dir.join(&name);
+        check_run_dir(&from, report)?;
+        copy_run_dir(&from, &out.join(&name))?;
+    }
+    let mut baselines: Vec<super::BaselineDrive> = shards
+        .iter()
+        .flat_map(|s| s.baselines.iter().cloned())
+        .collect();
+    let world_order = |name: &str| header.worlds.iter().position(|w| w.name == name);
+    baselines.sort_by(|a, b| {
+        // The order of an unsharded sweep: world, seed, then blind before closed-loop.
+        (world_order(&a.world), a.seed, &a.planner).cmp(&(
+            world_order(&b.world),
+            b.seed,
+            &b.planner,
+        ))
+    });
+    let results = Results {
+        baselines,
+        sweep: header,
+        runs: runs.into_values().map(|(r, _)| r).collect(),
+    };
+    write_outputs(out, &results)?;
+    Ok(results)
+}
+
+/// The sweep the shards are parts of (as one unsharded sweep): refuses shards of different
+/// sweeps or shard counts, a shard given twice and missing shards.
+fn check_shards(dirs: &[PathBuf], shards: &[Results]) -> Result<SweepHeader> {
+    let first_dir = &dirs[0];
     let mut header = shards[0].sweep.clone();
     header.shard = Shard::WHOLE;
     let count = shards[0].sweep.shard.count;
     let mut seen: BTreeMap<usize, &Path> = BTreeMap::new();
-    for (dir, shard) in dirs.iter().zip(&shards) {
+    for (dir, shard) in dirs.iter().zip(shards) {
         let mut other = shard.sweep.clone();
         other.shard = Shard::WHOLE;
         if other != header {
@@ -67,9 +102,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
     if !missing.is_empty() {
         bail!("eval merge: missing shard {}", missing.join(", "));
     }
+    Ok(header)
+}
 
+/// Every run of the sweep by key, with the shard folder holding it: refuses a run outside its
+/// shard's slice and a sweep with a run missing.
+fn collect_runs<'a>(
+    dirs: &'a [PathBuf],
+    shards: &[Results],
+    header: &SweepHeader,
+) -> Result<BTreeMap<RunKey, (Report, &'a Path)>> {
     let mut runs: BTreeMap<RunKey, (Report, &Path)> = BTreeMap::new();
-    for (dir, shard) in dirs.iter().zip(&shards) {
+    for (dir, shard) in dirs.iter().zip(shards) {
         let expected = shard.sweep.shard_keys();
         for report in &shard.runs {
             let key = header
@@ -98,33 +142,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results> {
         );
     }
 
-    let _lock = crate::out_lock::OutLock::acquire(out)?;
-    for (key, (report, dir)) in &runs {
-        let name = header.run_dir_name(*key);
-        let from = dir.join(&name);
-        check_run_dir(&from, report)?;
-        copy_run_dir(&from, &out.join(&name))?;
-    }
-    let mut baselines: Vec<super::BaselineDrive> = shards
-        .iter()
-        .flat_map(|s| s.baselines.iter().cloned())
-        .collect();
-    let world_order = |name: &str| header.worlds.iter().position(|w| w.name == name);
-    baselines.sort_by(|a, b| {
-        // The order of an unsharded sweep: world, seed, then blind before closed-loop.
-        (world_order(&a.world), a.seed, &a.planner).cmp(&(
-            world_order(&b.world),
-            b.seed,
-            &b.planner,
-        ))
-    });
-    let results = Results {
-        baselines,
-        sweep: header,
-        runs: runs.into_values().map(|(r, _)| r).collect(),
-    };
-    write_outputs(out, &results)?;
-    Ok(results)
+    Ok(runs)
 }
 
 /// Refuses a run folder that is not the finished run its shard's results.json lists: files

@@ -77,53 +77,73 @@ pub fn log_drive(
             .with_radii([Radius::new_ui_points(1.5)])
             .with_draw_order(41.0),
     )?;
-    const SERIES: [(&str, &str); 5] = [
-        ("wheels/left", "left wheel"),
-        ("wheels/right", "right wheel"),
-        ("wheels/left_command", "left command"),
-        ("wheels/right_command", "right command"),
-        ("cross_track", "cross-track error"),
-    ];
     for (leaf, name) in SERIES {
         rec.log_static(
             format!("rover/{leaf}"),
             &SeriesLines::new().with_names([name]),
         )?;
     }
-    // Sent as columns, a chunk of rows at a time: one huge chunk per entity makes Rerun
-    // re-split it on load, which costs far more than the logging itself.
     for part in samples.chunks(DRIVE_CHUNK_ROWS) {
-        let times = || TimeColumn::new_duration_secs(SIM_TIME, part.iter().map(|s| s.t));
-        let (strips, arrows) = rover_poses(world, part);
-        rec.send_columns(
-            "rover/body",
-            [times()],
-            LineStrips2D::new(strips).columns(std::iter::repeat_n(3, part.len()))?,
-        )?;
-        let (origins, vectors): (Vec<_>, Vec<_>) = arrows.into_iter().unzip();
-        rec.send_columns(
-            "rover/heading",
-            [times()],
-            Arrows2D::from_vectors(vectors)
-                .with_origins(origins)
-                .columns_of_unit_batches()?,
-        )?;
-        for (leaf, _) in SERIES {
-            let value = |s: &Sample| match leaf {
-                "wheels/left" => s.left_wheel,
-                "wheels/right" => s.right_wheel,
-                "wheels/left_command" => s.left_command,
-                "wheels/right_command" => s.right_command,
-                _ => s.cross_track,
-            };
-            rec.send_columns(
-                format!("rover/{leaf}"),
-                [times()],
-                Scalars::new(part.iter().map(|s| f64::from(value(s)))).columns_of_unit_batches()?,
-            )?;
-        }
+        send_drive_rows(rec, world, part)?;
     }
     log_trail(rec, trajectory)?;
+    log_drive_events(rec, trajectory)?;
+    rec.reset_time();
+    Ok(())
+}
+
+/// The drive's time series under `rover/`: entity leaf and series name.
+const SERIES: [(&str, &str); 5] = [
+    ("wheels/left", "left wheel"),
+    ("wheels/right", "right wheel"),
+    ("wheels/left_command", "left command"),
+    ("wheels/right_command", "right command"),
+    ("cross_track", "cross-track error"),
+];
+
+/// One chunk of the drive's samples: poses, heading arrows and the series, sent as columns a
+/// chunk of rows at a time (one huge chunk per entity makes Rerun re-split it on load, which
+/// costs far more than the logging itself).
+fn send_drive_rows(
+    rec: &RecordingStream,
+    world: &World,
+    part: &[Sample],
+) -> RecordingStreamResult<()> {
+    let times = || TimeColumn::new_duration_secs(SIM_TIME, part.iter().map(|s| s.t));
+    let (strips, arrows) = rover_poses(world, part);
+    rec.send_columns(
+        "rover/body",
+        [times()],
+        LineStrips2D::new(strips).columns(std::iter::repeat_n(3, part.len()))?,
+    )?;
+    let (origins, vectors): (Vec<_>, Vec<_>) = arrows.into_iter().unzip();
+    rec.send_columns(
+        "rover/heading",
+        [times()],
+        Arrows2D::from_vectors(vectors)
+            .with_origins(origins)
+            .columns_of_unit_batches()?,
+    )?;
+    for (leaf, _) in SERIES {
+        let value = |s: &Sample| match leaf {
+            "wheels/left" => s.left_wheel,
+            "wheels/right" => s.right_wheel,
+            "wheels/left_command" => s.left_command,
+            "wheels/right_command" => s.right_command,
+            _ => s.cross_track,
+        };
+        rec.send_columns(
+            format!("rover/{leaf}"),
+            [times()],
+            Scalars::new(part.iter().map(|s| f64::from(value(s)))).columns_of_unit_batches()?,
+        )?;
+    }
+    Ok(())
+}
+
+/// The drive's start, each contact (a warning) and its end, in `rover/events`.
+fn log_drive_events(rec: &RecordingStream, trajectory: &Trajectory) -> RecordingStreamResult<()> {
+    let samples = &trajectory.samples;
     if let Some(first) = samples.first() {
         rec.set_duration_secs(SIM_TIME, first.t);
         rec.log(
@@ -163,7 +183,6 @@ pub fn log_drive(
             }),
         )?;
     }
-    rec.reset_time();
     Ok(())
 }
 
