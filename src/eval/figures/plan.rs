@@ -472,39 +472,55 @@ mod tests {
         assert!(write_figures(out.path(), &results, &curves[1..]).is_err());
     }
 
-    /// Where the `--ignored` tests below draw: `$FIGS_OUT`, or `/tmp/figs-out`.
-    fn figs_out(kind: &str) -> std::path::PathBuf {
-        let root = std::env::var_os("FIGS_OUT").unwrap_or_else(|| "/tmp/figs-out".into());
-        std::path::PathBuf::from(root).join(kind)
+    /// Where the two tests below draw: `$FIGS_OUT/<kind>` when set (to look at the figures),
+    /// else a temporary folder.
+    fn figs_out(kind: &str) -> (std::path::PathBuf, Option<tempfile::TempDir>) {
+        match std::env::var_os("FIGS_OUT") {
+            Some(root) => (std::path::PathBuf::from(root).join(kind), None),
+            None => {
+                let dir = tempfile::tempdir().unwrap();
+                (dir.path().to_path_buf(), Some(dir))
+            }
+        }
+    }
+
+    /// Each note's PNG and SVG exist under `out` and are what they claim to be.
+    fn assert_drawn(out: &std::path::Path, notes: &[FigureNote]) {
+        for note in notes {
+            let png = std::fs::read(out.join(&note.file)).unwrap();
+            assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{}", note.file);
+            let svg = std::fs::read_to_string(out.join(&note.file).with_extension("svg"));
+            assert!(svg.unwrap().starts_with("<svg"), "{}", note.file);
+        }
     }
 
     /// The map figures of the committed paper sweep, which need only its results.json
-    /// (the curve figures need the runs' episodes.csv, which are not committed).
+    /// (the curve figures need the runs' episodes.csv, which are not committed): one map of
+    /// greedy paths per world and planner.
     #[test]
-    #[ignore = "writes figures for a person to look at"]
-    fn draw_the_paper_sweeps_map_figures() {
+    fn the_paper_sweeps_map_figures_show_every_planner_on_every_world() {
         let results = paper_results();
         let maps: Vec<Planned> = plan(&results, None);
-        let out = figs_out("paper-maps");
+        let (out, _keep) = figs_out("paper-maps");
         let notes = draw_all(&out, maps).unwrap();
-        eprintln!(
-            "{} map figures in {}",
-            notes.len(),
-            out.join("figures").display()
-        );
+        assert_drawn(&out, &notes);
+        for world in &results.sweep.worlds {
+            for algo in &results.sweep.algos {
+                let file = format!("figures/{}__{algo}__greedy-paths-on-map.png", world.name);
+                assert!(notes.iter().any(|n| n.file == file), "no {file}");
+            }
+        }
     }
 
-    /// Every figure of the paper sweep, drawn from made-up curves, to look at the layout.
+    /// Every figure of the paper sweep, drawn from made-up curves: per world, each planner's
+    /// three figures and the two of all planners, as in the one-world test above.
     #[test]
-    #[ignore = "writes figures for a person to look at"]
-    fn draw_the_paper_sweeps_figures_from_synthetic_curves() {
+    fn the_paper_sweeps_figures_from_synthetic_curves_are_all_drawn() {
         let results = paper_results();
-        let out = figs_out("synthetic");
+        let (out, _keep) = figs_out("synthetic");
         let notes = write_figures(&out, &results, &synthetic_curves(&results)).unwrap();
-        eprintln!(
-            "{} figures in {}",
-            notes.len(),
-            out.join("figures").display()
-        );
+        assert_drawn(&out, &notes);
+        let (worlds, algos) = (results.sweep.worlds.len(), results.sweep.algos.len());
+        assert_eq!(notes.len(), worlds * (3 * algos + 2));
     }
 }
