@@ -4,7 +4,9 @@
 //! along its A* path to the goal without touching anything.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod common;
+use common::{assert_refused, rover_sim, stderr, stdout};
 
 use rapier2d::prelude::Vector;
 use rover_sim::grid::Task;
@@ -284,14 +286,6 @@ fn smoothed_paths_are_driven_without_contact() {
     }
 }
 
-fn rover_sim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rover-sim"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the rover-sim binary runs")
-}
-
 #[test]
 fn drive_json_fills_the_execution_report() {
     let out = rover_sim(&["drive", "--world", "tests/worlds/field.ron", "--json"]);
@@ -312,7 +306,7 @@ fn drive_json_fills_the_execution_report() {
 fn drive_prints_a_readable_report() {
     let out = rover_sim(&["drive", "--world", "tiny.ron"]);
     assert!(out.status.success(), "{out:?}");
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     for key in [
         "outcome         reached",
         "collisions      0",
@@ -332,10 +326,7 @@ fn drive_rejects_bad_input_with_one_line_and_exit_2() {
         let out = rover_sim(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {out:?}");
         assert!(out.stdout.is_empty());
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!err.contains("panicked"), "{err}");
+        assert!(!stderr(&out).contains("panicked"), "{args:?}");
     }
-    let out = rover_sim(&["drive", "--world", "no-such-world.ron"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert_refused(&["drive", "--world", "no-such-world.ron"], "no-such-world");
 }
