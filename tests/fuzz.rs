@@ -76,7 +76,8 @@ fn edits() -> impl Strategy<Value = Vec<(u8, usize, u8)>> {
     prop::collection::vec((any::<u8>(), any::<usize>(), any::<u8>()), 1..12)
 }
 
-/// A loaded world must give a task or a clean error, and an accepted task must be drivable.
+/// A loaded world must round-trip through RON and give a task or a clean error, and an
+/// accepted task must be drivable.
 fn check_world_bytes(bytes: &[u8]) {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("world.ron");
@@ -84,6 +85,10 @@ fn check_world_bytes(bytes: &[u8]) {
     let Ok(world) = World::load(&file) else {
         return;
     };
+    // What was accepted is written back and read again as the same world.
+    let text = ron::ser::to_string(&world).expect("a loaded world serialises");
+    let again = World::from_ron(&text, &file).expect("a written world loads");
+    assert_eq!(again, world, "the world round-trips through RON");
     check_world(&world);
 }
 
@@ -323,8 +328,13 @@ proptest! {
             let target = if name == "results.json" { dir.path().join(name) } else { run.join(name) };
             std::fs::write(target, bytes).unwrap();
         }
-        let _ = RunDir::under(dir.path(), "tiny", "dqn", 1).unwrap().finished_report();
-        let _ = Curves::load(&run);
+        // A report read back as finished names its policy's digest (the callers match it).
+        if let Some(report) = RunDir::under(dir.path(), "tiny", "dqn", 1).unwrap().finished_report() {
+            prop_assert!(report.planner.is_some_and(|p| p.policy_digest.is_some()));
+        }
+        if let Ok(curves) = Curves::load(&run) {
+            prop_assert_eq!(curves.steps.len(), curves.return_paper.len());
+        }
         if let Ok(results) = Results::load(dir.path()) {
             for name in results.run_dir_names() {
                 prop_assert!(!name.contains('/') && name != ".." && !name.is_empty());
