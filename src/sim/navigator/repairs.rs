@@ -1,0 +1,420 @@
+//! The plan being followed and its repairs (`Repairs`): where the rover is on it, the repair
+//! from the rover's cell (the proposal of a [`Repair`] when it meets no predicted cell,
+//! otherwise space-time A* with the picture's traffic and the prediction's runs back as
+//! costs), the way out of the way when no repair exists, and the waypoints of a new path.
+//! It reads the picture and the prediction it is given and returns each repair as a
+//! [`Replan`] with its waypoints.
+
+use rapier2d::prelude::Vector;
+
+use super::config::NavigatorConfig;
+use super::perception::{Repair, Replan, ReplanReason};
+use super::prediction::Prediction;
+use super::tracking::Picture;
+use crate::grid::{Cell, OccupancyGrid};
+use crate::sim::spacetime;
+use crate::sim::waypoints::Waypoints;
+
+/// The moment of a repair: the time, the rover's cell, position and heading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Now {
+    /// Simulated time, s.
+    pub(super) t: f64,
+    /// The rover's cell.
+    pub(super) here: Cell,
+    /// The rover's position, m.
+    pub(super) position: Vector,
+    /// The rover's heading, rad.
+    pub(super) heading: f32,
+}
+
+/// A repair that changed the plan: the waypoints to follow and its record.
+pub(super) type Repaired = (Waypoints, Replan);
+
+/// The plan and what repairs it.
+pub(super) struct Repairs<'a> {
+    config: NavigatorConfig,
+    grid: &'a OccupancyGrid,
+    goal: Cell,
+    goal_point: Vector,
+    repair: &'a mut dyn Repair,
+    /// Static moves to the goal from every cell.
+    distance: Vec<u32>,
+    rover_radius: f32,
+    /// Seconds per move of the plan.
+    step_s: f32,
+    /// The cells being followed (waits removed).
+    plan: Vec<Cell>,
+    /// Index in `plan` of the rover's cell when last found.
+    progress: usize,
+    planner: spacetime::Planner,
+    /// The plan waits in the rover's cell.
+    waiting: bool,
+    /// Driving out of the way (the waypoints end short of the goal).
+    escaping: bool,
+}
+
+impl<'a> Repairs<'a> {
+    /// Following `plan` on the static `grid` to `goal` (whose point is `goal_point`), repairs
+    /// proposed by `repair`, for a rover of radius `rover_radius` (m) whose moves take
+    /// `step_s` (s).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(
+        config: NavigatorConfig,
+        grid: &'a OccupancyGrid,
+        plan: &[Cell],
+        goal: Cell,
+        goal_point: Vector,
+        repair: &'a mut dyn Repair,
+        rover_radius: f32,
+        step_s: f32,
+    ) -> Repairs<'a> {
+        Repairs {
+            config,
+            grid,
+            goal,
+            goal_point,
+            repair,
+            // Moves are undirected, so the distances from the goal are the distances to it.
+            distance: crate::grid::distances_from(grid, goal),
+            rover_radius,
+            step_s,
+            plan: plan.to_vec(),
+            progress: 0,
+            planner: spacetime::Planner::new(),
+            waiting: false,
+            escaping: false,
+        }
+    }
+
+    /// Whether the plan waits in the rover's cell.
+    pub(super) fn waiting(&self) -> bool {
+        self.waiting
+    }
+
+    /// Whether the rover is driving out of the way.
+    pub(super) fn escaping(&self) -> bool {
+        self.escaping
+    }
+
+    /// Static moves from `cell` to the goal.
+    pub(super) fn moves_to_goal(&self, cell: Cell) -> u32 {
+        self.distance[self.grid.index(cell)]
+    }
+
+    /// The cell of the plan after the rover's.
+    pub(super) fn next_on_plan(&self) -> Option<Cell> {
+        self.plan.get(self.progress + 1).copied()
+    }
+
+    /// Moves `progress` to the rover's cell on the plan.
+    pub(super) fn follow(&mut self, here: Cell) {
+        if let Some(k) = self.plan[self.progress..].iter().position(|c| *c == here) {
+            self.progress += k;
+        } else if let Some(k) = self.plan.iter().position(|c| *c == here) {
+            self.progress = k;
+        }
+    }
+
+    /// Whether the plan, one cell per step from the rover's, meets an occupied cell.
+    pub(super) fn plan_conflicts(&self, prediction: &Prediction) -> bool {
+        prediction.conflicts(
+            self.grid,
+            &self.plan[self.progress.min(self.plan.len() - 1)..],
+        )
+    }
+
+    /// Whole steps the rover spends turning in place from `heading` toward the move from
+    /// `here` to `next` (the controller turns at up to 2 rad/s; a quarter step is absorbed).
+    fn turn_steps(&self, here: Cell, next: Cell, heading: f32) -> usize {
+        let dx = f32::from(next.col) - f32::from(here.col);
+        let dy = f32::from(next.row) - f32::from(here.row);
+        let mut turn = (dy.atan2(dx) - heading).abs() % std::f32::consts::TAU;
+        if turn > std::f32::consts::PI {
+            turn = std::f32::consts::TAU - turn;
+        }
+        let seconds = turn / self.config.turn_rate;
+        (seconds / self.step_s - 0.25).ceil().max(0.0) as usize
+    }
+
+    /// Repairs the plan from the rover's cell: the proposal of the [`Repair`] if it meets no
+    /// occupied cell, otherwise space-time A*; when neither exists, out of the way of what is
+    /// coming. Returns new waypoints when the path changed.
+    pub(super) fn replan(
+        &mut self,
+        now: Now,
+        reason: ReplanReason,
+        picture: &Picture,
+        prediction: &Prediction,
+    ) -> Option<Repaired> {
+        let here = now.here;
+        let proposal = if self.repair.proposes() {
+            let mut snapshot = self.grid.clone();
+            for i in 0..picture.seen().len() {
+                if prediction.occupancy().at(1, i) {
+                    snapshot.set_blocked(self.grid.cell_of_index(i), true);
+                }
+            }
+            snapshot.set_blocked(here, false);
+            self.repair
+                .propose(&snapshot, here, self.goal)
+                .filter(|(cells, _)| !prediction.conflicts(self.grid, cells))
+        } else {
+            None
+        };
+        let timed = match proposal {
+            Some(proposed) => Some(proposed),
+            None => self
+                .space_time(here, now.heading, picture, prediction)
+                .map(|cells| (cells, "astar".to_string())),
+        };
+        let Some((timed, planner)) = timed else {
+            return self.escape(now, None, picture, prediction);
+        };
+        self.escaping = false;
+        // A plan that stays in the rover's cell longer than turning toward its first move
+        // takes holds the rover where it is.
+        let stay = timed.iter().take_while(|c| **c == here).count() - 1;
+        self.waiting = match timed.get(stay + 1) {
+            Some(next) => stay > self.turn_steps(here, *next, now.heading),
+            None => false,
+        };
+        let mut cells = timed.clone();
+        cells.dedup();
+        let remaining = &self.plan[self.progress.min(self.plan.len())..];
+        if cells == remaining {
+            return None;
+        }
+        // A periodic repair of a plan that still works is taken only when it is clearly
+        // shorter: equally good plans would otherwise take turns with every scan.
+        if reason == ReplanReason::Periodic
+            && !self.waiting
+            && !self.plan_conflicts(prediction)
+            && timed.len() + self.config.switch_margin_steps >= remaining.len()
+        {
+            return None;
+        }
+        Some(self.adopt(now, cells, timed, planner, reason))
+    }
+
+    /// Space-time A* from `here` (the rover facing `heading`) to the goal, keeping out of the
+    /// predicted cells, each step costing `traffic_cost` more in a cell where a dynamic
+    /// return has been seen and `back_run_cost` more on a track's run back.
+    fn space_time(
+        &mut self,
+        here: Cell,
+        heading: f32,
+        picture: &Picture,
+        prediction: &Prediction,
+    ) -> Option<Vec<Cell>> {
+        let turns: Vec<(Cell, usize)> = self
+            .grid
+            .free_neighbours(here)
+            .map(|next| (next, self.turn_steps(here, next, heading)))
+            .collect();
+        let turn_steps = |next: Cell| {
+            turns
+                .iter()
+                .find(|(c, _)| *c == next)
+                .map_or(0, |(_, k)| *k)
+        };
+        let (seen, back) = (picture.seen(), prediction.back());
+        let (traffic, back_cost) = (self.config.traffic_cost, self.config.back_run_cost);
+        let extra = |step: usize, i: usize| {
+            let mut cost = if seen[i].is_finite() { traffic } else { 0 };
+            if back.at(step, i) {
+                cost += back_cost;
+            }
+            cost
+        };
+        self.planner.plan(
+            self.grid,
+            &self.distance,
+            prediction.occupancy(),
+            here,
+            self.goal,
+            turn_steps,
+            extra,
+        )
+    }
+
+    /// Follows `cells` (made as `timed`, with its waits, by `planner`) from now on and returns
+    /// its waypoints, from the rover's position through the cells' centres, then to the goal
+    /// point unless the path is an escape (which stops at its end), with the repair's record.
+    fn adopt(
+        &mut self,
+        now: Now,
+        cells: Vec<Cell>,
+        timed: Vec<Cell>,
+        planner: String,
+        reason: ReplanReason,
+    ) -> Repaired {
+        let centres = self.centres_after_here(&cells, now.position);
+        let end = (reason != ReplanReason::Escape).then_some(self.goal_point);
+        self.plan = cells;
+        self.progress = 0;
+        let replan = Replan {
+            t: now.t,
+            from: now.here,
+            cells: timed,
+            planner,
+            reason,
+        };
+        let waypoints =
+            Waypoints::from_points(std::iter::once(now.position).chain(centres).chain(end));
+        (waypoints, replan)
+    }
+
+    /// Drives to the nearest cell (breadth-first over the static grid's free cells, kept out
+    /// of while predicted occupied) whose centre no track's straight run passes within the
+    /// horizon, never through `avoid`, and stops there.
+    pub(super) fn escape(
+        &mut self,
+        now: Now,
+        avoid: Option<Cell>,
+        picture: &Picture,
+        prediction: &Prediction,
+    ) -> Option<Repaired> {
+        let grid = self.grid;
+        let (t, here) = (now.t, now.here);
+        // Keep going for the cell chosen before while it is still out of the way.
+        if self.escaping
+            && avoid.is_none()
+            && let Some(&target) = self.plan.last()
+            && target != here
+        {
+            let (x, y) = grid.cell_center(target);
+            if !picture.threatened(Vector::new(x, y), t)
+                && !prediction.occupancy().at(1, grid.index(target))
+            {
+                return None;
+            }
+        }
+        let Some(timed) = self.way_out(now, avoid, picture, prediction) else {
+            // Nowhere to go: leave it to the guard.
+            self.waiting = false;
+            self.escaping = false;
+            return None;
+        };
+        // Out of the way already, or the way out starts by waiting here: stand still.
+        self.waiting = timed.get(1).is_none_or(|c| *c == here);
+        if self.waiting {
+            return None;
+        }
+        let mut cells = timed.clone();
+        cells.dedup();
+        self.escaping = true;
+        Some(self.adopt(
+            now,
+            cells,
+            timed,
+            "escape".to_string(),
+            ReplanReason::Escape,
+        ))
+    }
+
+    /// The way out of `escape`, the rover's cell first, one cell per step (a wait repeats a
+    /// cell): first never through a cell predicted occupied when the rover would be in it
+    /// (one move or wait per step); failing that, only never through a tracked object itself.
+    fn way_out(
+        &self,
+        now: Now,
+        avoid: Option<Cell>,
+        picture: &Picture,
+        prediction: &Prediction,
+    ) -> Option<Vec<Cell>> {
+        let grid = self.grid;
+        let (t, here) = (now.t, now.here);
+        let occupancy = prediction.occupancy();
+        let n = grid.cols() * grid.rows();
+        let start = grid.index(here);
+        let horizon = self.config.horizon_steps;
+        let mut found = None;
+        for strict in [true, false] {
+            // States are (cell, step), the step counted up to the horizon when strict.
+            let steps = if strict && self.config.escape_in_time {
+                horizon
+            } else {
+                0
+            };
+            let mut came_from = vec![usize::MAX; n * (steps + 1)];
+            came_from[start] = start;
+            let mut queue = std::collections::VecDeque::from([start]);
+            while let Some(s) = queue.pop_front() {
+                let (step, cell) = (s / n, grid.cell_of_index(s % n));
+                let (x, y) = grid.cell_center(cell);
+                if !picture.threatened(Vector::new(x, y), t) {
+                    found = Some((s, came_from));
+                    break;
+                }
+                let waits = (steps > 0).then_some(cell);
+                for next in grid.free_neighbours(cell).chain(waits) {
+                    if Some(next) == avoid {
+                        continue;
+                    }
+                    let j = grid.index(next);
+                    let passable = if !strict {
+                        let (x, y) = grid.cell_center(next);
+                        !picture.inside_track(Vector::new(x, y), t)
+                    } else if steps > 0 {
+                        !occupancy.at(step + 1, j)
+                    } else {
+                        !occupancy.at(1, j)
+                    };
+                    let to = (step + 1).min(steps) * n + j;
+                    if came_from[to] == usize::MAX && passable {
+                        came_from[to] = s;
+                        queue.push_back(to);
+                    }
+                }
+            }
+            if found.is_some() {
+                break;
+            }
+        }
+        let (end, came_from) = found?;
+        Some(path_to(grid, &came_from, start, end))
+    }
+
+    /// The waypoints of a repaired path's cells from the rover's `position`: straight for the
+    /// next cell's centre when the rover's disc stays inside its own and the next cell all the
+    /// way (it is close enough to the line joining their centres), otherwise through its own
+    /// cell's centre first, the way the grid's clearance was computed for.
+    fn centres_after_here(&self, cells: &[Cell], position: Vector) -> Vec<Vector> {
+        let centre = |c: &Cell| {
+            let (x, y) = self.grid.cell_center(*c);
+            Vector::new(x, y)
+        };
+        let (w, h) = self.grid.cell_size();
+        let direct = match cells {
+            [here, next, ..] => {
+                let (a, b) = (centre(here), centre(next));
+                // Off the line through both centres, across the move.
+                let across = if a.x == b.x {
+                    (position.x - a.x).abs() + self.rover_radius <= 0.5 * w
+                } else {
+                    (position.y - a.y).abs() + self.rover_radius <= 0.5 * h
+                };
+                // Not behind its own cell's centre (the segment would cross back over it).
+                across && (b - a).dot(position - a) >= 0.0
+            }
+            _ => false,
+        };
+        let skip = usize::from(direct);
+        cells[skip..].iter().map(centre).collect()
+    }
+}
+
+/// The cells of the breadth-first states from `start` to `end` (states `step * n + cell`),
+/// `start`'s first, following `came_from`.
+fn path_to(grid: &OccupancyGrid, came_from: &[usize], start: usize, end: usize) -> Vec<Cell> {
+    let n = grid.cols() * grid.rows();
+    let mut timed = vec![grid.cell_of_index(end % n)];
+    let mut at = end;
+    while at != start {
+        at = came_from[at];
+        timed.push(grid.cell_of_index(at % n));
+    }
+    timed.reverse();
+    timed
+}
