@@ -109,6 +109,13 @@ impl Picture {
         self.mark_and_track(grid, scan.t);
     }
 
+    /// As `observe` for a scan at `t` whose dynamic returns are `points`, in beam order.
+    #[cfg(test)]
+    pub(super) fn scanned(&mut self, grid: &OccupancyGrid, points: &[Vector], t: f64) {
+        self.dynamic_points = points.to_vec();
+        self.mark_and_track(grid, t);
+    }
+
     /// Marks the cells near the dynamic returns of the scan at `t` and updates the tracks.
     fn mark_and_track(&mut self, grid: &OccupancyGrid, t: f64) {
         // A cell is marked when the rover at its centre, or passing a fifth of a cell off it
@@ -256,5 +263,157 @@ pub(super) fn for_cells_near(
                 f(grid.index(cell));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::LidarSpec;
+
+    /// Open ground of `cols` x `rows` cells of 1 m.
+    fn open(cols: usize, rows: usize) -> OccupancyGrid {
+        OccupancyGrid::from_blocked(cols, rows, 1.0, vec![false; cols * rows])
+    }
+
+    /// A picture by the default lidar (10 scans a second) for a rover grown by 0.3 m whose
+    /// moves take 1 s.
+    fn picture(cells: usize) -> Picture {
+        let lidar = Lidar::new(LidarSpec::default(), 0);
+        Picture::new(NavigatorConfig::default(), cells, &lidar, 0.3, 1.0)
+    }
+
+    fn close(a: Vector, b: Vector) -> bool {
+        a.distance(b) < 1e-4
+    }
+
+    #[test]
+    fn two_scans_half_a_metre_apart_in_a_tenth_of_a_second_make_one_track_at_5_m_s() {
+        let grid = open(10, 10);
+        let mut picture = picture(100);
+        picture.scanned(&grid, &[Vector::new(3.0, 5.0)], 0.0);
+        assert_eq!(picture.tracks.len(), 1);
+        assert_eq!(
+            picture.tracks[0].velocity,
+            Vector::ZERO,
+            "one scan: no velocity"
+        );
+        // 0.3 m east and 0.4 m north: 0.5 m in 0.1 s.
+        picture.scanned(&grid, &[Vector::new(3.3, 5.4)], 0.1);
+        assert_eq!(picture.tracks.len(), 1, "the same object");
+        let track = picture.tracks[0];
+        assert_eq!(track.hits, 2);
+        assert!(close(track.centre, Vector::new(3.3, 5.4)), "{track:?}");
+        assert!(close(track.velocity, Vector::new(3.0, 4.0)), "{track:?}");
+        assert!((track.velocity.length() - 5.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_cluster_at_the_end_of_the_scan_circle_joins_the_first() {
+        let grid = open(10, 10);
+        let mut picture = picture(100);
+        // Beam order: two returns together, one far off, and the last beam's return 0.2 m
+        // from the first (the circle closes between them).
+        let points = [
+            Vector::new(5.0, 5.0),
+            Vector::new(5.2, 5.0),
+            Vector::new(8.0, 8.0),
+            Vector::new(4.8, 5.0),
+        ];
+        picture.scanned(&grid, &points, 0.0);
+        assert_eq!(picture.tracks.len(), 2, "{:?}", picture.tracks);
+        let first = picture.tracks[0];
+        assert!(close(first.centre, Vector::new(5.0, 5.0)), "{first:?}");
+        assert!((first.spread - 0.2).abs() < 1e-4, "{first:?}");
+        assert!(close(picture.tracks[1].centre, Vector::new(8.0, 8.0)));
+    }
+
+    #[test]
+    fn a_track_unseen_for_longer_than_memory_s_is_dropped_and_its_cells_forgotten() {
+        let grid = open(10, 10);
+        let mut picture = picture(100);
+        picture.scanned(&grid, &[Vector::new(3.5, 5.5)], 0.0);
+        // Marked: the cells whose centre lies within 0.3 + 0.2 m of the return: its own.
+        assert_eq!(picture.marked_cells(&grid, 0.0), vec![Cell::new(3, 5)]);
+        // memory_s is 1 s: still there at 1.0 s, gone after.
+        picture.scanned(&grid, &[], 1.0);
+        assert_eq!(picture.tracks.len(), 1);
+        assert_eq!(picture.marked_cells(&grid, 1.0), vec![Cell::new(3, 5)]);
+        picture.scanned(&grid, &[], 1.1);
+        assert!(picture.tracks.is_empty(), "{:?}", picture.tracks);
+        assert!(picture.marked_cells(&grid, 1.1).is_empty());
+    }
+
+    #[test]
+    fn for_cells_near_visits_exactly_the_cells_whose_centres_lie_within_reach() {
+        // Cells of 0.5 m: centres at 0.25, 0.75, 1.25, ...
+        let grid = OccupancyGrid::from_blocked(6, 5, 0.5, vec![false; 30]);
+        let brute = |p: Vector, reach: f32| -> Vec<usize> {
+            (0..30)
+                .filter(|&i| {
+                    let (x, y) = grid.cell_center(grid.cell_of_index(i));
+                    Vector::new(x, y).distance(p) < reach
+                })
+                .collect()
+        };
+        let visited = |p: Vector, reach: f32| {
+            let mut out = Vec::new();
+            for_cells_near(&grid, p, reach, |i| out.push(i));
+            out.sort();
+            out
+        };
+        // Within 0.8 m of (1.3, 1.1): columns 1 (rows 1-2), 2 and 3 (rows 1-3); the
+        // farthest, (1.75, 1.75), at 0.79 m.
+        let p = Vector::new(1.3, 1.1);
+        let cells = [
+            (1, 1),
+            (1, 2),
+            (2, 1),
+            (2, 2),
+            (2, 3),
+            (3, 1),
+            (3, 2),
+            (3, 3),
+        ];
+        let mut expected: Vec<usize> = cells
+            .iter()
+            .map(|&(c, r)| grid.index(Cell::new(c, r)))
+            .collect();
+        expected.sort();
+        assert_eq!(visited(p, 0.8), expected);
+        assert_eq!(brute(p, 0.8), expected);
+        // At the grid's corner and edge, and with a reach that covers it all.
+        for (p, reach) in [
+            (Vector::new(0.1, 0.1), 0.8),
+            (Vector::new(2.9, 1.2), 0.6),
+            (Vector::new(1.5, 1.25), 10.0),
+        ] {
+            assert_eq!(visited(p, reach), brute(p, reach), "{p:?} {reach}");
+        }
+        assert_eq!(visited(Vector::new(1.5, 1.25), 10.0).len(), 30);
+    }
+
+    #[test]
+    fn a_track_threatens_what_lies_along_its_run_and_holds_what_lies_inside_it() {
+        let grid = open(20, 10);
+        let mut picture = picture(200);
+        // East at 1 m/s along y = 5.
+        picture.scanned(&grid, &[Vector::new(4.0, 5.0)], 0.0);
+        picture.scanned(&grid, &[Vector::new(4.5, 5.0)], 0.5);
+        let t = 0.5;
+        // Ahead within the horizon (16 moves of 1 s): 10 m ahead, and 1.4 m off its run.
+        assert!(picture.threatened(Vector::new(14.5, 5.0), t));
+        assert!(picture.threatened(Vector::new(10.0, 6.4), t));
+        // 1.6 m off its run, 2 m behind it, or 2 m beyond where its run ends at the horizon.
+        assert!(!picture.threatened(Vector::new(10.0, 6.6), t));
+        assert!(!picture.threatened(Vector::new(2.5, 5.0), t));
+        assert!(!picture.threatened(Vector::new(22.5, 5.0), t));
+        // Inside: within its least spread 0.2, 0.1 and the rover's 0.3 m.
+        assert!(picture.inside_track(Vector::new(5.0, 5.0), t));
+        assert!(!picture.inside_track(Vector::new(5.2, 5.0), t));
+        // A track the last scan did not see is neither.
+        let later = t + 0.2;
+        assert!(!picture.threatened(Vector::new(14.5, 5.0), later));
+        assert!(!picture.inside_track(Vector::new(4.5, 5.0), later));
     }
 }
