@@ -122,3 +122,123 @@ impl Prediction {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use rapier2d::prelude::Vector;
+
+    use super::*;
+    use crate::sim::lidar::Lidar;
+    use crate::world::LidarSpec;
+
+    /// Open ground of 20 x 5 cells of 1 m.
+    fn open() -> OccupancyGrid {
+        OccupancyGrid::from_blocked(20, 5, 1.0, vec![false; 100])
+    }
+
+    /// A picture and a prediction for a rover grown by 0.3 m whose moves take 1 s.
+    fn parts(config: NavigatorConfig) -> (Picture, Prediction) {
+        let lidar = Lidar::new(LidarSpec::default(), 0);
+        (
+            Picture::new(config, 100, &lidar, 0.3, 1.0),
+            Prediction::new(config, 100, 0.3, 1.0),
+        )
+    }
+
+    fn short() -> NavigatorConfig {
+        NavigatorConfig {
+            horizon_steps: 8,
+            marked_steps: 3,
+            ..NavigatorConfig::default()
+        }
+    }
+
+    #[test]
+    fn marked_cells_are_occupied_for_marked_steps_and_not_after() {
+        let grid = open();
+        let (mut picture, mut prediction) = parts(short());
+        // One scan: a return, no track with a velocity yet.
+        picture.scanned(&grid, &[Vector::new(5.5, 2.5)], 0.0);
+        prediction.predict(&grid, &picture, 0.0, 0.0);
+        let (cell, next) = (grid.index(Cell::new(5, 2)), grid.index(Cell::new(6, 2)));
+        let occupancy = prediction.occupancy();
+        for step in 0..=8 {
+            assert_eq!(occupancy.at(step, cell), (1..=3).contains(&step), "{step}");
+            assert!(!occupancy.at(step, next), "{step}");
+        }
+        // Forgotten after memory_s.
+        prediction.predict(&grid, &picture, 1.5, 0.0);
+        assert!(!prediction.occupancy().at(1, cell));
+    }
+
+    #[test]
+    fn a_path_conflicts_when_it_is_in_an_occupied_cell_at_its_step() {
+        let grid = open();
+        let (mut picture, mut prediction) = parts(short());
+        picture.scanned(&grid, &[Vector::new(5.5, 2.5)], 0.0);
+        prediction.predict(&grid, &picture, 0.0, 0.0);
+        let path = |cols: &[u16]| cols.iter().map(|&c| Cell::new(c, 2)).collect::<Vec<_>>();
+        // In (5, 2) at step 2, and at step 1.
+        assert!(prediction.conflicts(&grid, &path(&[3, 4, 5, 6])));
+        assert!(prediction.conflicts(&grid, &path(&[4, 5])));
+        // There at step 4, once it is free; never there; ending next to it (and staying).
+        assert!(!prediction.conflicts(&grid, &path(&[3, 3, 3, 4, 5, 6])));
+        assert!(!prediction.conflicts(&grid, &path(&[6, 7, 8])));
+        assert!(!prediction.conflicts(&grid, &path(&[3, 4])));
+    }
+
+    /// The prediction at 0.5 s of a track east at 1 m/s along row 2, in column 9 then; no
+    /// marked cells, a footprint of 0.2 + 0.3 m, windows of half a step either side.
+    fn eastward(both_ways: bool, closer_at: f64) -> Prediction {
+        let grid = open();
+        let config = NavigatorConfig {
+            horizon_steps: 8,
+            marked_steps: 0,
+            time_slack_steps: 0.5,
+            track_margin: 0.0,
+            predict_both_ways: both_ways,
+            ..NavigatorConfig::default()
+        };
+        let (mut picture, mut prediction) = parts(config);
+        picture.scanned(&grid, &[Vector::new(9.0, 2.5)], 0.0);
+        picture.scanned(&grid, &[Vector::new(9.5, 2.5)], 0.5);
+        prediction.predict(&grid, &picture, 0.5, closer_at);
+        prediction
+    }
+
+    #[test]
+    fn a_track_occupies_the_cells_ahead_step_by_step_and_behind_only_both_ways() {
+        let grid = open();
+        let at = |o: &Occupancy, step: usize, col: u16| o.at(step, grid.index(Cell::new(col, 2)));
+        let ahead = eastward(false, 0.5);
+        let o = ahead.occupancy();
+        for k in 1..=8u16 {
+            let step = usize::from(k);
+            // At step k it is k m on: column 9 + k, not the columns either side of that.
+            assert!(at(o, step, 9 + k), "step {k}");
+            assert!(!at(o, step, 7 + k) && !at(o, step, 11 + k), "step {k}");
+            // Nothing behind it, and nothing in the rows beside its run.
+            for col in 0..=8 {
+                assert!(!at(o, step, col), "step {k}, column {col}");
+            }
+            assert!(!o.at(step, grid.index(Cell::new(9 + k, 1))), "step {k}");
+        }
+        // Both ways: also column 9 - k at step k, forbidden while the rover keeps coming
+        // closer to the goal...
+        let both = eastward(true, 0.5);
+        for k in 1..=8u16 {
+            let step = usize::from(k);
+            assert!(at(both.occupancy(), step, 9 + k), "step {k}");
+            assert!(at(both.occupancy(), step, 9 - k), "step {k}");
+            assert!(!at(both.back(), step, 9 - k), "step {k}");
+        }
+        // ... and only a cost once it has come no closer for patience_s (20 s).
+        let patient = eastward(true, 0.5 - 21.0);
+        for k in 1..=8u16 {
+            let step = usize::from(k);
+            assert!(at(patient.occupancy(), step, 9 + k), "step {k}");
+            assert!(!at(patient.occupancy(), step, 9 - k), "step {k}");
+            assert!(at(patient.back(), step, 9 - k), "step {k}");
+        }
+    }
+}
