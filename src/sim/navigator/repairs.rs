@@ -418,3 +418,229 @@ fn path_to(grid: &OccupancyGrid, came_from: &[usize], start: usize, end: usize) 
     timed.reverse();
     timed
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::lidar::Lidar;
+    use crate::sim::navigator::perception::AstarRepair;
+    use crate::world::LidarSpec;
+
+    /// Repairs on `grid` of a plan along `plan` to its last cell, for a rover of radius 0.3 m
+    /// whose moves take `step_s`.
+    fn repairs<'a>(
+        config: NavigatorConfig,
+        grid: &'a OccupancyGrid,
+        plan: &[Cell],
+        repair: &'a mut AstarRepair,
+        step_s: f32,
+    ) -> Repairs<'a> {
+        let goal = *plan.last().unwrap();
+        let (x, y) = grid.cell_center(goal);
+        Repairs::new(
+            config,
+            grid,
+            plan,
+            goal,
+            Vector::new(x, y),
+            repair,
+            0.3,
+            step_s,
+        )
+    }
+
+    /// A picture of the returns `scans` (each with its time) and the prediction from it at
+    /// the last scan's time, for a rover grown by 0.3 m whose moves take 1 s.
+    fn sensed(
+        config: NavigatorConfig,
+        grid: &OccupancyGrid,
+        scans: &[(f64, Vec<Vector>)],
+    ) -> (Picture, Prediction) {
+        let n = grid.cols() * grid.rows();
+        let lidar = Lidar::new(LidarSpec::default(), 0);
+        let mut picture = Picture::new(config, n, &lidar, 0.3, 1.0);
+        for (t, points) in scans {
+            picture.scanned(grid, points, *t);
+        }
+        let t = scans.last().map_or(0.0, |s| s.0);
+        let mut prediction = Prediction::new(config, n, 0.3, 1.0);
+        prediction.predict(grid, &picture, t, t);
+        (picture, prediction)
+    }
+
+    fn row(cols: std::ops::RangeInclusive<u16>, row: u16) -> Vec<Cell> {
+        cols.map(|c| Cell::new(c, row)).collect()
+    }
+
+    fn open(cols: usize, rows: usize) -> OccupancyGrid {
+        OccupancyGrid::from_blocked(cols, rows, 1.0, vec![false; cols * rows])
+    }
+
+    fn now(here: Cell, grid: &OccupancyGrid) -> Now {
+        let (x, y) = grid.cell_center(here);
+        Now {
+            t: 0.0,
+            here,
+            position: Vector::new(x, y),
+            heading: 0.0,
+        }
+    }
+
+    #[test]
+    fn turn_steps_are_the_turn_at_turn_rate_in_moves_less_a_quarter_rounded_up() {
+        let grid = open(5, 5);
+        let mut astar = AstarRepair;
+        let plan = row(0..=4, 2);
+        let config = NavigatorConfig::default();
+        let here = Cell::new(2, 2);
+        let (up, left, right) = (Cell::new(2, 3), Cell::new(1, 2), Cell::new(3, 2));
+        let r = repairs(config, &grid, &plan, &mut astar, 1.2);
+        // A quarter turn at 2 rad/s is 0.785 s, 0.654 moves of 1.2 s: ceil(0.404) = 1.
+        assert_eq!(r.turn_steps(here, up, 0.0), 1);
+        // A half turn, 1.571 s, 1.309 moves: ceil(1.059) = 2.
+        assert_eq!(r.turn_steps(here, left, 0.0), 2);
+        // Facing it, or 0.1 rad off it the long way round the circle: none.
+        assert_eq!(r.turn_steps(here, right, 0.0), 0);
+        assert_eq!(r.turn_steps(here, right, std::f32::consts::TAU - 0.1), 0);
+        // From facing down, up is a half turn too.
+        assert_eq!(r.turn_steps(here, up, -std::f32::consts::FRAC_PI_2), 2);
+        // Moves of 0.5 s: a quarter turn ceil(1.321) = 2, a half turn ceil(2.892) = 3.
+        let mut astar = AstarRepair;
+        let r = repairs(config, &grid, &plan, &mut astar, 0.5);
+        assert_eq!(r.turn_steps(here, up, 0.0), 2);
+        assert_eq!(r.turn_steps(here, left, 0.0), 3);
+    }
+
+    #[test]
+    fn the_own_centre_is_skipped_only_when_the_disc_stays_inside_both_cells() {
+        let grid = open(5, 5);
+        let mut astar = AstarRepair;
+        let r = repairs(
+            NavigatorConfig::default(),
+            &grid,
+            &row(0..=4, 2),
+            &mut astar,
+            1.0,
+        );
+        let (here, east, north) = (Cell::new(2, 2), Cell::new(3, 2), Cell::new(2, 3));
+        let (c_here, c_east, c_north) = (
+            Vector::new(2.5, 2.5),
+            Vector::new(3.5, 2.5),
+            Vector::new(2.5, 3.5),
+        );
+        let centres =
+            |cells: &[Cell], x: f32, y: f32| r.centres_after_here(cells, Vector::new(x, y));
+        // On the line, past the centre: 0 + 0.3 m of the 0.5 m half cell.
+        assert_eq!(centres(&[here, east], 2.6, 2.5), vec![c_east]);
+        assert_eq!(centres(&[here, east], 2.6, 2.35), vec![c_east]);
+        // 0.25 m off the line: 0.55 m, the disc would leave the cells.
+        assert_eq!(centres(&[here, east], 2.6, 2.75), vec![c_here, c_east]);
+        // Behind its own centre.
+        assert_eq!(centres(&[here, east], 2.4, 2.5), vec![c_here, c_east]);
+        // A move north: the offset that counts is across, along x.
+        assert_eq!(centres(&[here, north], 2.5, 2.6), vec![c_north]);
+        assert_eq!(centres(&[here, north], 2.75, 2.6), vec![c_here, c_north]);
+        // A one-cell path keeps its cell.
+        assert_eq!(centres(&[here], 2.6, 2.5), vec![c_here]);
+    }
+
+    #[test]
+    fn a_repair_goes_around_an_occupied_cell_and_a_free_plan_is_kept() {
+        // 7 x 3 open cells, the plan along the middle row.
+        let grid = open(7, 3);
+        let plan = row(0..=6, 1);
+        let config = NavigatorConfig {
+            marked_steps: 16,
+            ..NavigatorConfig::default()
+        };
+        let mut astar = AstarRepair;
+        let mut r = repairs(config, &grid, &plan, &mut astar, 1.0);
+        let start = now(Cell::new(0, 1), &grid);
+        // Nothing seen: the repair is the plan itself, so nothing changes.
+        let (picture, prediction) = sensed(config, &grid, &[]);
+        assert!(!r.plan_conflicts(&prediction));
+        let same = r.replan(start, ReplanReason::Blocked, &picture, &prediction);
+        assert!(same.is_none(), "{same:?}");
+        // A return in (3, 1), marked for the whole horizon.
+        let (picture, prediction) = sensed(config, &grid, &[(0.0, vec![Vector::new(3.5, 1.5)])]);
+        assert!(r.plan_conflicts(&prediction));
+        let (waypoints, replan) = r
+            .replan(start, ReplanReason::Blocked, &picture, &prediction)
+            .expect("a way around");
+        assert_eq!(
+            (replan.reason, replan.planner.as_str()),
+            (ReplanReason::Blocked, "astar")
+        );
+        assert_eq!(replan.from, Cell::new(0, 1));
+        // Around it through row 0 or row 2: 8 moves, no waits.
+        let cells = &replan.cells;
+        assert_eq!(cells.len(), 9, "{cells:?}");
+        assert_eq!((cells[0], cells[8]), (Cell::new(0, 1), Cell::new(6, 1)));
+        assert!(!cells.contains(&Cell::new(3, 1)), "{cells:?}");
+        assert!(
+            cells.windows(2).all(|w| w[0].manhattan(w[1]) == 1),
+            "{cells:?}"
+        );
+        // The plan is the new path, and it no longer conflicts.
+        assert_eq!(r.next_on_plan(), Some(cells[1]));
+        assert!(!r.plan_conflicts(&prediction));
+        assert!(!r.waiting() && !r.escaping());
+        let points = waypoints.points();
+        assert_eq!(points.first(), Some(&Vector::new(0.5, 1.5)));
+        assert_eq!(points.last(), Some(&Vector::new(6.5, 1.5)));
+    }
+
+    #[test]
+    fn an_escape_from_a_track_coming_head_on_ends_where_its_run_does_not_pass() {
+        // A corridor along row 1 of 16 x 4 cells, with a bay two cells deep above column 4.
+        let mut blocked = vec![true; 64];
+        for col in 0..16 {
+            blocked[16 + col] = false;
+        }
+        blocked[2 * 16 + 4] = false;
+        blocked[3 * 16 + 4] = false;
+        let grid = OccupancyGrid::from_blocked(16, 4, 1.0, blocked);
+        let config = NavigatorConfig::default();
+        let plan = row(2..=15, 1);
+        let mut astar = AstarRepair;
+        let mut r = repairs(config, &grid, &plan, &mut astar, 1.0);
+        // Coming west down the corridor at 1 m/s, 10 m east of the rover in (2, 1).
+        let scans = [
+            (0.0, vec![Vector::new(13.0, 1.5)]),
+            (0.5, vec![Vector::new(12.5, 1.5)]),
+        ];
+        let (picture, prediction) = sensed(config, &grid, &scans);
+        let start = Now {
+            t: 0.5,
+            ..now(Cell::new(2, 1), &grid)
+        };
+        let (waypoints, replan) = r
+            .escape(start, None, &picture, &prediction)
+            .expect("a way out");
+        assert_eq!(
+            (replan.reason, replan.planner.as_str()),
+            (ReplanReason::Escape, "escape")
+        );
+        // Every corridor cell and the bay's first lie within 1.5 m of its run: the bay's end.
+        let end = Cell::new(4, 3);
+        let cells = vec![
+            Cell::new(2, 1),
+            Cell::new(3, 1),
+            Cell::new(4, 1),
+            Cell::new(4, 2),
+            end,
+        ];
+        assert_eq!(replan.cells, cells);
+        for cell in &cells[..4] {
+            let (x, y) = grid.cell_center(*cell);
+            assert!(picture.threatened(Vector::new(x, y), 0.5), "{cell:?}");
+        }
+        assert!(!picture.threatened(Vector::new(4.5, 3.5), 0.5));
+        assert!(r.escaping() && !r.waiting());
+        // It stops there, not at the goal.
+        assert_eq!(waypoints.points().last(), Some(&Vector::new(4.5, 3.5)));
+        // Still out of the way at the next scan: it keeps going.
+        assert!(r.escape(start, None, &picture, &prediction).is_none());
+        assert!(r.escaping());
+    }
+}
