@@ -172,3 +172,62 @@ impl NavigatorConfig {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn invalid(config: NavigatorConfig) -> String {
+        config.validate().expect_err("out of range")
+    }
+
+    #[test]
+    fn the_defaults_are_valid_and_each_bound_is_said() {
+        let d = NavigatorConfig::default();
+        assert_eq!(d.validate(), Ok(()));
+        let config = |f: fn(&mut NavigatorConfig)| {
+            let mut c = d;
+            f(&mut c);
+            c
+        };
+        assert_eq!(
+            invalid(config(|c| c.turn_rate = 0.05)),
+            "turn_rate must be between 0.1 and 50, got 0.05"
+        );
+        assert!(invalid(config(|c| c.memory_s = f32::NAN)).starts_with("memory_s"));
+        assert_eq!(
+            invalid(config(|c| c.slow_factor = 1.5)),
+            "slow_factor must be in [0, 1], got 1.5"
+        );
+        assert!(invalid(config(|c| c.ahead_half_angle = 3.2)).starts_with("ahead_half_angle"));
+        assert_eq!(
+            invalid(config(|c| c.traffic_cost = 65)),
+            "traffic_cost must be at most 64, got 65"
+        );
+        assert_eq!(
+            invalid(config(|c| c.velocity_scans = VELOCITY_BASELINE + 1)),
+            "velocity_scans must be at most 8, got 9"
+        );
+        assert_eq!(
+            invalid(config(|c| c.velocity_scans = 0)),
+            "velocity_scans must be at least 1"
+        );
+        // The ends of a range are in it.
+        assert_eq!(config(|c| c.turn_rate = 0.1).validate(), Ok(()));
+        assert_eq!(config(|c| c.velocity_scans = 8).validate(), Ok(()));
+    }
+
+    #[test]
+    fn a_setting_left_out_takes_its_default_and_an_unknown_one_is_refused() {
+        let config: NavigatorConfig = serde_json::from_str(r#"{"memory_s": 2.5}"#).unwrap();
+        assert_eq!(
+            config,
+            NavigatorConfig {
+                memory_s: 2.5,
+                ..NavigatorConfig::default()
+            }
+        );
+        let unknown = serde_json::from_str::<NavigatorConfig>(r#"{"memory": 2.5}"#);
+        assert!(unknown.unwrap_err().to_string().contains("unknown field"));
+    }
+}
