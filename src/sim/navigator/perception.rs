@@ -92,3 +92,52 @@ pub struct Perception {
     /// Seconds the guard held the rover stopped.
     pub stopped_seconds: f64,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn astar_repair_leaves_every_repair_to_space_time_a_star() {
+        let grid = OccupancyGrid::from_blocked(3, 1, 1.0, vec![false; 3]);
+        let mut astar = AstarRepair;
+        assert!(!astar.proposes());
+        assert_eq!(astar.propose(&grid, Cell::new(0, 0), Cell::new(2, 0)), None);
+    }
+
+    #[test]
+    fn a_repair_proposes_unless_it_says_otherwise() {
+        struct Straight;
+        impl Repair for Straight {
+            fn propose(
+                &mut self,
+                _: &OccupancyGrid,
+                from: Cell,
+                goal: Cell,
+            ) -> Option<(Vec<Cell>, String)> {
+                Some((vec![from, goal], "straight".into()))
+            }
+        }
+        assert!(Straight.proposes());
+    }
+
+    #[test]
+    fn the_guard_and_the_reasons_are_written_in_snake_case() {
+        let guards = [Guard::Go, Guard::Slow, Guard::Stop];
+        let reasons = [
+            ReplanReason::Blocked,
+            ReplanReason::Periodic,
+            ReplanReason::Escape,
+        ];
+        assert_eq!(
+            serde_json::to_string(&guards).unwrap(),
+            r#"["go","slow","stop"]"#
+        );
+        assert_eq!(
+            serde_json::to_string(&reasons).unwrap(),
+            r#"["blocked","periodic","escape"]"#
+        );
+        let back: Guard = serde_json::from_str(r#""stop""#).unwrap();
+        assert_eq!(back, Guard::Stop);
+    }
+}
