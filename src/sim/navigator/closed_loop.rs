@@ -204,3 +204,91 @@ impl<'a> Navigator<'a> {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Task;
+    use crate::sim::navigator::perception::AstarRepair;
+    use crate::sim::physics::PhysicsConfig;
+    use crate::world::{Behaviour, GridSize, Mover, MoverShape};
+
+    /// Open ground of 12 x 7 cells of 1 m, the rover in (1, 3) facing the goal in (10, 3),
+    /// with `movers`.
+    fn field(movers: Vec<Mover>) -> World {
+        World {
+            name: "field".into(),
+            size: (12.0, 7.0),
+            grid: GridSize { cols: 12, rows: 7 },
+            start: (1.5, 3.5),
+            goal: (10.5, 3.5),
+            start_heading: 0.0,
+            rover: Default::default(),
+            obstacles: vec![],
+            movers,
+        }
+    }
+
+    /// The first tick of a navigator (marked cells never predicted) on `world`, and a second
+    /// at the same time; the navigator's record and the first tick's guard.
+    fn first_tick(world: &World) -> (Perception, Guard, Option<Waypoints>) {
+        let task = Task::new(world).unwrap();
+        let physics = Physics::new(world, &PhysicsConfig::default(), 1);
+        let waypoints = Waypoints::for_world(world, &task.grid, &task.shortest);
+        let mut astar = AstarRepair;
+        let config = NavigatorConfig {
+            marked_steps: 0,
+            ..NavigatorConfig::default()
+        };
+        let mut navigator = Navigator::new(
+            world,
+            &task.grid,
+            &task.shortest,
+            task.goal,
+            &mut astar,
+            config,
+            1.0,
+            1,
+        );
+        assert_eq!(navigator.slow_factor(), 0.5);
+        let (repaired, guard) = navigator.tick(&physics, &waypoints, 0);
+        navigator.account(0.25);
+        // No scan is due again at the same time.
+        let again = navigator.tick(&physics, &waypoints, 0);
+        assert_eq!(again, (None, guard));
+        assert!(navigator.heading_for_goal());
+        (navigator.perception, guard, repaired)
+    }
+
+    #[test]
+    fn with_nothing_about_the_first_tick_scans_once_and_drives_on() {
+        let (perception, guard, repaired) = first_tick(&field(vec![]));
+        assert_eq!(guard, Guard::Go);
+        assert_eq!(repaired, None);
+        assert_eq!(perception.scans.len(), 1);
+        assert_eq!(perception.observed, vec![(0.0, vec![])]);
+        assert!(perception.replans.is_empty() && perception.guard.is_empty());
+        assert_eq!(perception.stopped_seconds, 0.0);
+    }
+
+    #[test]
+    fn a_mover_standing_right_ahead_stops_the_rover_at_the_first_scan() {
+        // Its near face 0.85 m ahead of the rover's centre: 0.55 m from its edge.
+        let parked = Mover {
+            shape: MoverShape::Circle { radius: 0.35 },
+            start: Some((2.7, 3.5)),
+            behaviour: Behaviour::Bounce {
+                velocity: (0.0, 0.0),
+            },
+        };
+        let (perception, guard, repaired) = first_tick(&field(vec![parked]));
+        assert_eq!(guard, Guard::Stop);
+        assert_eq!(repaired, None, "the plan meets no predicted cell");
+        assert_eq!(perception.guard, vec![(0.0, Guard::Stop)]);
+        let (t, marked) = &perception.observed[0];
+        assert_eq!(*t, 0.0);
+        assert!(marked.contains(&Cell::new(2, 3)), "{marked:?}");
+        assert!(!marked.contains(&Cell::new(1, 3)), "{marked:?}");
+        assert_eq!(perception.stopped_seconds, 0.25);
+    }
+}
