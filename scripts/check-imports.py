@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Import cycles in src/: prints every cycle among the top-level modules (src/X.rs or
-src/X/) and among the files of one module folder, with the lines that close them.
+src/X/) and among the entries (files and folders) of every module folder at any depth, with
+the lines that close them.
 
 An import is any path `crate::a::b` (in a `use` or inline) or `super::x` in a file, outside
 comments and `#[cfg(test)]` modules. Exit status 1 if a cycle was found.
@@ -94,10 +95,13 @@ def main() -> int:
                     target = target[:-1]
                 if not target:
                     continue
-                if target[0] != module[0]:
-                    edges[("src", module[0], target[0])].append(f"{rel}:{no}")
-                elif len(module) > 1 and len(target) > 1 and target[1] != module[1]:
-                    edges[(module[0], module[1], target[1])].append(f"{rel}:{no}")
+                # The folder both lie in: an edge between their entries there.
+                common = 0
+                while common < min(len(module), len(target)) and module[common] == target[common]:
+                    common += 1
+                if common < len(module) and common < len(target):
+                    level = "/".join(module[:common]) or "src"
+                    edges[(level, module[common], target[common])].append(f"{rel}:{no}")
     graphs = defaultdict(lambda: defaultdict(set))
     for level, a, b in edges:
         graphs[level][a].add(b)
