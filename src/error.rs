@@ -160,7 +160,7 @@ pub enum WorldProblem {
         /// Index in `movers`.
         index: usize,
         /// Why it is rejected.
-        reason: String,
+        reason: MoverProblem,
     },
     /// A lidar setting out of range.
     #[error("rover.lidar.{field} {reason}")]
@@ -180,6 +180,123 @@ pub enum WorldProblem {
     /// generator found no solvable layout.
     #[error("{0}")]
     Generator(String),
+}
+
+/// A setting outside what it accepts (the closed loop's, a generator's, a world set's draw):
+/// which setting, what it accepts and what it got.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SettingError {
+    /// A value outside its range.
+    #[error("{setting} must be {allowed}, got {got}")]
+    OutOfRange {
+        /// The setting as the user spells it.
+        setting: &'static str,
+        /// What it accepts, as "between 0.1 and 50" or "at most 64".
+        allowed: String,
+        /// The value given.
+        got: String,
+    },
+}
+
+impl SettingError {
+    /// `setting` must be `allowed` (a phrase), and got `got`.
+    pub fn out_of_range(
+        setting: &'static str,
+        allowed: impl Into<String>,
+        got: impl ToString,
+    ) -> Self {
+        SettingError::OutOfRange {
+            setting,
+            allowed: allowed.into(),
+            got: got.to_string(),
+        }
+    }
+}
+
+/// Why a mover of a world file is rejected.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MoverProblem {
+    /// More movers than a world may hold (reported at the first one past the limit).
+    #[error("{got} movers, more than the limit of {max}")]
+    TooMany {
+        /// The movers in the file.
+        got: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// A number that is NaN or infinite.
+    #[error("{field} must be a finite number, got {value}")]
+    NotFinite {
+        /// The field, as `behaviour.points[2].0`.
+        field: String,
+        /// Its value.
+        value: f32,
+    },
+    /// A size or speed that is zero or negative.
+    #[error("{field} must be positive, got {value}")]
+    NotPositive {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f32,
+    },
+    /// A patrol with a `start` (it starts on its path).
+    #[error("a Patrol starts on its path: remove `start`")]
+    PatrolWithStart,
+    /// A patrol with fewer than two or more than the allowed points.
+    #[error("a Patrol {needs} points, got {got}")]
+    PatrolPoints {
+        /// "needs at least 2" or "has at most N".
+        needs: String,
+        /// The points given.
+        got: usize,
+    },
+    /// A patrol point outside the arena.
+    #[error("patrol point {index} ({}, {}) lies outside the {} x {} m arena", point.0, point.1, arena.0, arena.1)]
+    PointOutside {
+        /// Its index in `points`.
+        index: usize,
+        /// The point, m.
+        point: (f32, f32),
+        /// The arena's width and height, m.
+        arena: (f32, f32),
+    },
+    /// Two patrol points in a row at the same place.
+    #[error("patrol points {index} and {} are the same point", index + 1)]
+    RepeatedPoint {
+        /// The first of the two.
+        index: usize,
+    },
+    /// A Bounce standing still.
+    #[error("a Bounce needs a non-zero velocity")]
+    ZeroVelocity,
+    /// A Bounce or Wander without a start.
+    #[error("a Bounce or Wander mover needs `start: (x, y)`")]
+    NoStart,
+    /// A patrol leg crossing the rover's start or an obstacle.
+    #[error("its patrol from ({}, {}) to ({}, {}) {what}", from.0, from.1, to.0, to.1)]
+    LegBlocked {
+        /// The leg's start, m.
+        from: (f32, f32),
+        /// The leg's end, m.
+        to: (f32, f32),
+        /// "passes over the rover's start" or "runs into obstacle k".
+        what: String,
+    },
+    /// A start whose footprint leaves the arena.
+    #[error("its footprint at start ({}, {}) crosses the arena's edge", at.0, at.1)]
+    StartOffArena {
+        /// The start, m.
+        at: (f32, f32),
+    },
+    /// A start on the rover's start or inside an obstacle.
+    #[error("it starts at ({}, {}) {what}", at.0, at.1)]
+    StartBlocked {
+        /// The start, m.
+        at: (f32, f32),
+        /// "on top of the rover's start" or "inside obstacle k".
+        what: String,
+    },
 }
 
 /// A policy file that cannot be used.

@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{WorldError, WorldProblem};
+use crate::error::{SettingError, WorldError, WorldProblem};
 use crate::grid::{Cell, OccupancyGrid, Task};
 use crate::world::{GridSize, Obstacle, RoverSpec, World};
 
@@ -112,43 +112,41 @@ impl Default for GenOptions {
 }
 
 impl GenOptions {
-    /// Checks the options; the message names the bad one.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the options; the error names the bad one.
+    pub fn validate(&self) -> Result<(), GenError> {
         let (w, h) = self.size;
         if !(w.is_finite()
             && h.is_finite()
             && (4.0..=1000.0).contains(&w)
             && (4.0..=1000.0).contains(&h))
         {
-            return Err(format!(
-                "--size must be between 4x4 and 1000x1000 m, got {w}x{h}"
-            ));
+            let got = format!("{w}x{h}");
+            let allowed = "between 4x4 and 1000x1000 m";
+            return Err(SettingError::out_of_range("--size", allowed, got).into());
         }
         let (c, r) = self.cells;
         if !(8..=256).contains(&c) || !(8..=256).contains(&r) {
-            return Err(format!(
-                "--cells must be between 8x8 and 256x256, got {c}x{r}"
-            ));
+            let got = format!("{c}x{r}");
+            let allowed = "between 8x8 and 256x256";
+            return Err(SettingError::out_of_range("--cells", allowed, got).into());
         }
         let rover = RoverSpec::default();
         let cell = (w / c as f32).min(h / r as f32);
-        if cell < 0.25 * rover.radius {
-            return Err(format!(
-                "--cells {c}x{r} on {w}x{h} m gives {cell:.3} m cells, too fine for the {:.2} m rover (at least {:.3} m)",
-                rover.radius,
-                0.25 * rover.radius
-            ));
-        }
-        if cell > 4.0 * (rover.radius + rover.margin) * 2.0 {
-            return Err(format!(
-                "--cells {c}x{r} on {w}x{h} m gives {cell:.2} m cells, far coarser than the rover (at most {:.2} m)",
-                8.0 * (rover.radius + rover.margin)
-            ));
+        let (finest, coarsest) = (0.25 * rover.radius, 8.0 * (rover.radius + rover.margin));
+        if cell < finest || cell > coarsest {
+            return Err(GenError::CellSize {
+                cells: self.cells,
+                size: self.size,
+                cell,
+                rover_radius: rover.radius,
+                finest,
+                coarsest,
+            });
         }
         if let Some(d) = self.density
             && !(d.is_finite() && (0.0..=1.0).contains(&d))
         {
-            return Err(format!("--density must be between 0 and 1, got {d}"));
+            return Err(SettingError::out_of_range("--density", "between 0 and 1", d).into());
         }
         Ok(())
     }
@@ -157,9 +155,28 @@ impl GenOptions {
 /// Why no world came out.
 #[derive(Debug, thiserror::Error)]
 pub enum GenError {
-    /// The options are out of range.
-    #[error("{0}")]
-    BadOptions(String),
+    /// An option is out of range.
+    #[error(transparent)]
+    Option(#[from] SettingError),
+    /// The cells are too fine or too coarse for the rover.
+    #[error(
+        "--cells {}x{} on {}x{} m gives {cell:.3} m cells; the {rover_radius:.2} m rover needs cells of {finest:.3} to {coarsest:.2} m",
+        cells.0, cells.1, size.0, size.1
+    )]
+    CellSize {
+        /// The cells asked for (columns, rows).
+        cells: (usize, usize),
+        /// The arena asked for, m.
+        size: (f32, f32),
+        /// The cell side they give (the shorter), m.
+        cell: f32,
+        /// The default rover's radius, m.
+        rover_radius: f32,
+        /// The finest cell allowed, m.
+        finest: f32,
+        /// The coarsest cell allowed, m.
+        coarsest: f32,
+    },
     /// Every layout drawn for the seed failed the solvability check.
     #[error(
         "gen {kind} --seed {seed}: no solvable layout in {ATTEMPTS} draws (start and goal at least {min_moves} moves apart); try a lower --density or a larger --cells"
@@ -187,7 +204,7 @@ pub struct Generated {
 
 /// The world of `kind` and `seed` under `options`: the same arguments give the same world.
 pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Generated, GenError> {
-    options.validate().map_err(GenError::BadOptions)?;
+    options.validate()?;
     let min_moves = options.cells.0;
     for attempt in 0..ATTEMPTS {
         let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(kind, seed, attempt));
@@ -525,7 +542,7 @@ mod tests {
         };
         assert!(matches!(
             generate(GenKind::Rocks, 0, &bad),
-            Err(GenError::BadOptions(_))
+            Err(GenError::Option(_) | GenError::CellSize { .. })
         ));
     }
 }

@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
 use crate::env::{GridEnv, random_endpoints};
+use crate::error::SettingError;
 use crate::grid::{Cell, Task};
 
 /// A greedy rollout succeeds when it reaches the goal within this many times the A* moves
@@ -43,18 +44,22 @@ impl SetDraw {
     /// The default share of episodes with random endpoints.
     pub const RANDOM_ENDPOINTS: f32 = 0.5;
 
-    /// Checks the values; the message names the bad one.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the values; the error names the bad one.
+    pub fn validate(&self) -> Result<(), SettingError> {
         if !(0.0..=1.0).contains(&self.random_endpoints) {
-            return Err(format!(
-                "--random-endpoints must be in [0, 1], got {}",
-                self.random_endpoints
+            let got = self.random_endpoints;
+            return Err(SettingError::out_of_range(
+                "--random-endpoints",
+                "in [0, 1]",
+                got,
             ));
         }
         if !(1..=1000).contains(&self.step_cap_factor) {
-            return Err(format!(
-                "the step cap factor must be between 1 and 1000, got {}",
-                self.step_cap_factor
+            let (setting, got) = ("the step cap factor", self.step_cap_factor);
+            return Err(SettingError::out_of_range(
+                setting,
+                "between 1 and 1000",
+                got,
             ));
         }
         Ok(())
@@ -242,6 +247,11 @@ mod tests {
             random_endpoints: 1.5,
             ..SetDraw::default()
         };
-        assert!(bad.validate().unwrap_err().contains("--random-endpoints"));
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("--random-endpoints")
+        );
     }
 }

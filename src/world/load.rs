@@ -11,7 +11,7 @@ use rapier2d::parry::shape::{Ball, Shape};
 use super::obstacle_index::ObstacleIndex;
 use super::shape::MAX_POLYGON_POINTS;
 use super::{Behaviour, Mover, Obstacle, World, bundled};
-use crate::error::{WorldError, WorldProblem};
+use crate::error::{MoverProblem, WorldError, WorldProblem};
 
 /// The largest world file read (a world of the largest grid and many obstacles is far smaller).
 pub const MAX_WORLD_FILE_BYTES: u64 = 16 << 20;
@@ -156,10 +156,10 @@ impl World {
         if self.movers.len() > MAX_MOVERS {
             return Err(WorldProblem::BadMover {
                 index: MAX_MOVERS,
-                reason: format!(
-                    "{} movers, more than the limit of {MAX_MOVERS}",
-                    self.movers.len()
-                ),
+                reason: MoverProblem::TooMany {
+                    got: self.movers.len(),
+                    max: MAX_MOVERS,
+                },
             });
         }
         let obstacles = ObstacleIndex::new(&self.obstacles);
@@ -224,7 +224,7 @@ impl World {
     /// at least two distinct points inside the arena whose footprint never crosses a static
     /// obstacle or the rover's start, a start (Bounce, Wander) with its footprint inside the
     /// arena, clear of every obstacle and of the rover.
-    fn check_mover(&self, mover: &Mover, obstacles: &ObstacleIndex) -> Result<(), String> {
+    fn check_mover(&self, mover: &Mover, obstacles: &ObstacleIndex) -> Result<(), MoverProblem> {
         self.check_mover_numbers(mover)?;
         match (&mover.behaviour, mover.start) {
             (Behaviour::Patrol { points, cycle, .. }, _) => {
@@ -238,19 +238,22 @@ impl World {
                 legs.into_iter()
                     .try_for_each(|leg| self.check_patrol_leg(mover, leg, obstacles))
             }
-            (_, None) => Err("a Bounce or Wander mover needs `start: (x, y)`".into()),
+            (_, None) => Err(MoverProblem::NoStart),
             (behaviour, Some(start)) => self.check_mover_start(mover, behaviour, start, obstacles),
         }
     }
 
     /// A mover's numbers: finite, positive sizes and speeds, a patrol's point count, its
     /// points inside the arena and no two in a row the same.
-    fn check_mover_numbers(&self, mover: &Mover) -> Result<(), String> {
+    fn check_mover_numbers(&self, mover: &Mover) -> Result<(), MoverProblem> {
         let finite = |field: &str, v: f32| {
             if v.is_finite() {
                 Ok(())
             } else {
-                Err(format!("{field} must be a finite number, got {v}"))
+                Err(MoverProblem::NotFinite {
+                    field: field.to_string(),
+                    value: v,
+                })
             }
         };
         let positive = |field: &str, v: f32| {
@@ -258,7 +261,10 @@ impl World {
             if v > 0.0 {
                 Ok(())
             } else {
-                Err(format!("{field} must be positive, got {v}"))
+                Err(MoverProblem::NotPositive {
+                    field: field.to_string(),
+                    value: v,
+                })
             }
         };
         match mover.shape {
@@ -278,36 +284,34 @@ impl World {
             Behaviour::Patrol { points, speed, .. } => {
                 positive("behaviour.speed", *speed)?;
                 if mover.start.is_some() {
-                    return Err("a Patrol starts on its path: remove `start`".into());
+                    return Err(MoverProblem::PatrolWithStart);
                 }
                 if points.len() < 2 {
-                    return Err(format!(
-                        "a Patrol needs at least 2 points, got {}",
-                        points.len()
-                    ));
+                    return Err(MoverProblem::PatrolPoints {
+                        needs: "needs at least 2".into(),
+                        got: points.len(),
+                    });
                 }
                 if points.len() > MAX_PATROL_POINTS {
-                    return Err(format!(
-                        "a Patrol has at most {MAX_PATROL_POINTS} points, got {}",
-                        points.len()
-                    ));
+                    return Err(MoverProblem::PatrolPoints {
+                        needs: format!("has at most {MAX_PATROL_POINTS}"),
+                        got: points.len(),
+                    });
                 }
                 for (j, p) in points.iter().enumerate() {
                     finite(&format!("behaviour.points[{j}].0"), p.0)?;
                     finite(&format!("behaviour.points[{j}].1"), p.1)?;
                     if !inside(*p) {
-                        return Err(format!(
-                            "patrol point {j} ({}, {}) lies outside the {width} x {height} m arena",
-                            p.0, p.1
-                        ));
+                        return Err(MoverProblem::PointOutside {
+                            index: j,
+                            point: *p,
+                            arena: (width, height),
+                        });
                     }
                 }
                 for (j, w) in points.windows(2).enumerate() {
                     if (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1) < 1e-4 {
-                        return Err(format!(
-                            "patrol points {j} and {} are the same point",
-                            j + 1
-                        ));
+                        return Err(MoverProblem::RepeatedPoint { index: j });
                     }
                 }
             }
@@ -315,7 +319,7 @@ impl World {
                 finite("behaviour.velocity.0", velocity.0)?;
                 finite("behaviour.velocity.1", velocity.1)?;
                 if velocity.0.hypot(velocity.1) <= 0.0 {
-                    return Err("a Bounce needs a non-zero velocity".into());
+                    return Err(MoverProblem::ZeroVelocity);
                 }
             }
             Behaviour::Wander { speed, turn_every } => {
@@ -333,7 +337,7 @@ impl World {
         mover: &Mover,
         (a, b): ((f32, f32), (f32, f32)),
         obstacles: &ObstacleIndex,
-    ) -> Result<(), String> {
+    ) -> Result<(), MoverProblem> {
         let shape = mover.shape.shape();
         let rover = Ball::new(self.rover.radius);
         let rover_at = Pose::translation(self.start.0, self.start.1);
@@ -341,10 +345,11 @@ impl World {
         let from = Mover::pose_at(a.0, a.1, heading);
         let motion = Vector::new(b.0 - a.0, b.1 - a.1);
         if sweep_hits(&from, motion, &*shape, &rover_at, &rover) {
-            return Err(format!(
-                "its patrol from ({}, {}) to ({}, {}) passes over the rover's start",
-                a.0, a.1, b.0, b.1
-            ));
+            return Err(MoverProblem::LegBlocked {
+                from: a,
+                to: b,
+                what: "passes over the rover's start".into(),
+            });
         }
         // The footprint at any point of the leg, with a margin for rounding.
         let r = mover.shape.bounding_radius() + 1e-3;
@@ -356,10 +361,11 @@ impl World {
         );
         for (k, (pose, obstacle_shape)) in obstacles.near(leg) {
             if sweep_hits(&from, motion, &*shape, pose, &**obstacle_shape) {
-                return Err(format!(
-                    "its patrol from ({}, {}) to ({}, {}) runs into obstacle {k}",
-                    a.0, a.1, b.0, b.1
-                ));
+                return Err(MoverProblem::LegBlocked {
+                    from: a,
+                    to: b,
+                    what: format!("runs into obstacle {k}"),
+                });
             }
         }
         Ok(())
@@ -373,16 +379,14 @@ impl World {
         behaviour: &Behaviour,
         (x, y): (f32, f32),
         obstacles: &ObstacleIndex,
-    ) -> Result<(), String> {
+    ) -> Result<(), MoverProblem> {
         let (width, height) = self.size;
         let shape = mover.shape.shape();
         let rover = Ball::new(self.rover.radius);
         let rover_at = Pose::translation(self.start.0, self.start.1);
         let r = mover.shape.bounding_radius();
         if x - r < 0.0 || y - r < 0.0 || x + r > width || y + r > height {
-            return Err(format!(
-                "its footprint at start ({x}, {y}) crosses the arena's edge"
-            ));
+            return Err(MoverProblem::StartOffArena { at: (x, y) });
         }
         let heading = match behaviour {
             Behaviour::Bounce { velocity } => velocity.1.atan2(velocity.0),
@@ -390,15 +394,19 @@ impl World {
         };
         let at = Mover::pose_at(x, y, heading);
         if overlaps(&at, &*shape, &rover_at, &rover) {
-            return Err(format!(
-                "it starts at ({x}, {y}) on top of the rover's start"
-            ));
+            return Err(MoverProblem::StartBlocked {
+                at: (x, y),
+                what: "on top of the rover's start".into(),
+            });
         }
         for (k, (pose, obstacle_shape)) in
             obstacles.near((x - r - 1e-3, y - r - 1e-3, x + r + 1e-3, y + r + 1e-3))
         {
             if overlaps(&at, &*shape, pose, &**obstacle_shape) {
-                return Err(format!("it starts at ({x}, {y}) inside obstacle {k}"));
+                return Err(MoverProblem::StartBlocked {
+                    at: (x, y),
+                    what: format!("inside obstacle {k}"),
+                });
             }
         }
         Ok(())

@@ -31,7 +31,7 @@ fn held_out_command(args: &EvalArgs) -> Result<()> {
         random_endpoints: args.random_endpoints.unwrap_or(SetDraw::RANDOM_ENDPOINTS),
         ..SetDraw::default()
     };
-    draw.validate().map_err(anyhow::Error::msg)?;
+    draw.validate()?;
     let tests: Vec<Vec<String>> = args
         .tests
         .iter()

@@ -86,7 +86,7 @@ fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()
         random_endpoints: args.random_endpoints.unwrap_or(SetDraw::RANDOM_ENDPOINTS),
         ..SetDraw::default()
     };
-    draw.validate().map_err(|e| anyhow::anyhow!(e))?;
+    draw.validate()?;
     warn_test_seeds(names);
     let label = set_label(parts);
     let dir = RunDir::under(&args.out, &label, args.algo.name(), args.seed)?;

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::SettingError;
+
 /// The most scans a track's velocity is measured over (`velocity_scans`).
 pub(super) const VELOCITY_BASELINE: usize = 8;
 
@@ -114,7 +116,7 @@ impl Default for NavigatorConfig {
 
 impl NavigatorConfig {
     /// Every setting in its range, or which one is not.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettingError> {
         // Each bound keeps the work of a drive bounded: a turn rate near zero makes every
         // move's predicted duration, and with it the space-time search, unbounded.
         let ranges = [
@@ -133,19 +135,22 @@ impl NavigatorConfig {
         ];
         for (name, v, min, max) in ranges {
             if !(v.is_finite() && (min..=max).contains(&v)) {
-                return Err(format!("{name} must be between {min} and {max}, got {v}"));
+                let allowed = format!("between {min} and {max}");
+                return Err(SettingError::out_of_range(name, allowed, v));
             }
         }
         if !(0.0..=1.0).contains(&self.slow_factor) {
-            return Err(format!(
-                "slow_factor must be in [0, 1], got {}",
-                self.slow_factor
+            return Err(SettingError::out_of_range(
+                "slow_factor",
+                "in [0, 1]",
+                self.slow_factor,
             ));
         }
         if !(0.0..=std::f32::consts::PI).contains(&self.ahead_half_angle) {
-            return Err(format!(
-                "ahead_half_angle must be in [0, pi], got {}",
-                self.ahead_half_angle
+            return Err(SettingError::out_of_range(
+                "ahead_half_angle",
+                "in [0, pi]",
+                self.ahead_half_angle,
             ));
         }
         for (name, v) in [
@@ -153,7 +158,7 @@ impl NavigatorConfig {
             ("back_run_cost", self.back_run_cost),
         ] {
             if v > 64 {
-                return Err(format!("{name} must be at most 64, got {v}"));
+                return Err(SettingError::out_of_range(name, "at most 64", v));
             }
         }
         for (name, v, max) in [
@@ -163,11 +168,19 @@ impl NavigatorConfig {
             ("switch_margin_steps", self.switch_margin_steps, 64),
         ] {
             if v > max {
-                return Err(format!("{name} must be at most {max}, got {v}"));
+                return Err(SettingError::out_of_range(
+                    name,
+                    format!("at most {max}"),
+                    v,
+                ));
             }
         }
         if self.velocity_scans == 0 {
-            return Err("velocity_scans must be at least 1".into());
+            return Err(SettingError::out_of_range(
+                "velocity_scans",
+                "at least 1",
+                0,
+            ));
         }
         Ok(())
     }
@@ -178,7 +191,7 @@ mod tests {
     use super::*;
 
     fn invalid(config: NavigatorConfig) -> String {
-        config.validate().expect_err("out of range")
+        config.validate().expect_err("out of range").to_string()
     }
 
     #[test]
@@ -210,7 +223,7 @@ mod tests {
         );
         assert_eq!(
             invalid(config(|c| c.velocity_scans = 0)),
-            "velocity_scans must be at least 1"
+            "velocity_scans must be at least 1, got 0"
         );
         // The ends of a range are in it.
         assert_eq!(config(|c| c.turn_rate = 0.1).validate(), Ok(()));
