@@ -176,10 +176,12 @@ pub enum WorldProblem {
         /// The names of the bundled worlds.
         bundled: String,
     },
-    /// A `gen:` name that is malformed, names a set where one world is wanted, or whose
-    /// generator found no solvable layout.
-    #[error("{0}")]
-    Generator(String),
+    /// A `gen:` name that is malformed or names a set where one world is wanted.
+    #[error(transparent)]
+    Name(NameError),
+    /// A generator that found no world for the name's seed.
+    #[error(transparent)]
+    Generator(GenError),
 }
 
 /// A setting outside what it accepts (the closed loop's, a generator's, a world set's draw):
@@ -299,6 +301,109 @@ pub enum MoverProblem {
     },
 }
 
+/// A world name (`gen:KIND:S`, `gen:KIND:A..B`, a list of names) that names no world.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NameError {
+    /// `gen:` without `KIND:SEED`.
+    #[error("`{name}`: a generated world is gen:KIND:SEED or gen:KIND:A..B (kinds: {kinds})")]
+    NotGenForm {
+        /// The name.
+        name: String,
+        /// The generator kinds.
+        kinds: String,
+    },
+    /// An unknown generator kind.
+    #[error("`{name}`: no generator `{kind}` (kinds: {kinds})")]
+    NoGenerator {
+        /// The name.
+        name: String,
+        /// The kind asked for.
+        kind: String,
+        /// The generator kinds.
+        kinds: String,
+    },
+    /// A seed that is not a whole number.
+    #[error("`{name}`: `{text}` is not a seed (a whole number from 0 to 2^64-1)")]
+    BadSeed {
+        /// The name.
+        name: String,
+        /// The text in place of the seed.
+        text: String,
+    },
+    /// `A..B` with B <= A.
+    #[error("`{name}`: the range {}..{} is empty (A..B is seeds A to B-1, B > A)", range.0, range.1)]
+    EmptyRange {
+        /// The name.
+        name: String,
+        /// The range given.
+        range: (u64, u64),
+    },
+    /// A set larger than the limit.
+    #[error("`{name}`: {count} worlds, more than the limit of {max}")]
+    TooMany {
+        /// The name.
+        name: String,
+        /// The worlds it names.
+        count: u64,
+        /// The limit.
+        max: u64,
+    },
+    /// An empty list of names.
+    #[error("no world given")]
+    NoWorld,
+    /// A set where one world is wanted.
+    #[error(
+        "names a set of {count} generated worlds; this command takes one world (e.g. gen:KIND:{first})"
+    )]
+    SetForOne {
+        /// The worlds in the set.
+        count: u64,
+        /// Its first seed.
+        first: u64,
+    },
+}
+
+/// Why a generator gave no world.
+#[derive(Debug, thiserror::Error)]
+pub enum GenError {
+    /// An option is out of range.
+    #[error(transparent)]
+    Option(#[from] SettingError),
+    /// The cells are too fine or too coarse for the rover.
+    #[error(
+        "--cells {}x{} on {}x{} m gives {cell:.3} m cells; the {rover_radius:.2} m rover needs cells of {finest:.3} to {coarsest:.2} m",
+        cells.0, cells.1, size.0, size.1
+    )]
+    CellSize {
+        /// The cells asked for (columns, rows).
+        cells: (usize, usize),
+        /// The arena asked for, m.
+        size: (f32, f32),
+        /// The cell side they give (the shorter), m.
+        cell: f32,
+        /// The default rover's radius, m.
+        rover_radius: f32,
+        /// The finest cell allowed, m.
+        finest: f32,
+        /// The coarsest cell allowed, m.
+        coarsest: f32,
+    },
+    /// Every layout drawn for the seed failed the solvability check.
+    #[error(
+        "gen {kind} --seed {seed}: no solvable layout in {attempts} draws (start and goal at least {min_moves} moves apart); try a lower --density or a larger --cells"
+    )]
+    Unsolvable {
+        /// The kind's name.
+        kind: &'static str,
+        /// The seed.
+        seed: u64,
+        /// The shortest path asked for between start and goal.
+        min_moves: usize,
+        /// The layouts drawn.
+        attempts: u64,
+    },
+}
+
 /// A policy file that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum PolicyError {
@@ -402,7 +507,7 @@ pub enum GymError {
     World(#[from] WorldError),
     /// The world names do not parse (an empty list, a bad `gen:` name).
     #[error("world: {0}")]
-    Names(String),
+    Names(NameError),
     /// An option is out of range or does not fit the worlds.
     #[error("{option}: {why}")]
     Option {

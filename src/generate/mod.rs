@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{SettingError, WorldError, WorldProblem};
+use crate::error::{GenError, NameError, SettingError, WorldError, WorldProblem};
 use crate::grid::{Cell, OccupancyGrid, Task};
 use crate::world::{GridSize, Obstacle, RoverSpec, World};
 
@@ -152,45 +152,6 @@ impl GenOptions {
     }
 }
 
-/// Why no world came out.
-#[derive(Debug, thiserror::Error)]
-pub enum GenError {
-    /// An option is out of range.
-    #[error(transparent)]
-    Option(#[from] SettingError),
-    /// The cells are too fine or too coarse for the rover.
-    #[error(
-        "--cells {}x{} on {}x{} m gives {cell:.3} m cells; the {rover_radius:.2} m rover needs cells of {finest:.3} to {coarsest:.2} m",
-        cells.0, cells.1, size.0, size.1
-    )]
-    CellSize {
-        /// The cells asked for (columns, rows).
-        cells: (usize, usize),
-        /// The arena asked for, m.
-        size: (f32, f32),
-        /// The cell side they give (the shorter), m.
-        cell: f32,
-        /// The default rover's radius, m.
-        rover_radius: f32,
-        /// The finest cell allowed, m.
-        finest: f32,
-        /// The coarsest cell allowed, m.
-        coarsest: f32,
-    },
-    /// Every layout drawn for the seed failed the solvability check.
-    #[error(
-        "gen {kind} --seed {seed}: no solvable layout in {ATTEMPTS} draws (start and goal at least {min_moves} moves apart); try a lower --density or a larger --cells"
-    )]
-    Unsolvable {
-        /// The kind.
-        kind: GenKind,
-        /// The seed.
-        seed: u64,
-        /// The shortest path asked for between start and goal.
-        min_moves: usize,
-    },
-}
-
 /// A generated world and what produced it.
 #[derive(Clone, Debug)]
 pub struct Generated {
@@ -250,9 +211,10 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
         }
     }
     Err(GenError::Unsolvable {
-        kind,
+        kind: kind.name(),
         seed,
         min_moves,
+        attempts: ATTEMPTS,
     })
 }
 
@@ -260,18 +222,18 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
 /// generated world of that seed with the default options (`rover-sim gen`). A set
 /// (`gen:KIND:A..B`) is an error here: see [`expand_world_set`].
 pub fn resolve_world(name: &str) -> Result<World, WorldError> {
-    let fail = |message: String| WorldError {
+    let fail = |problem: WorldProblem| WorldError {
         path: PathBuf::from(name),
-        problem: WorldProblem::Generator(message),
+        problem,
     };
-    match parse_gen_name(name).map_err(fail)? {
+    match parse_gen_name(name).map_err(|e| fail(WorldProblem::Name(e)))? {
         Some((kind, GenSeeds::One(seed))) => generate(kind, seed, &GenOptions::default())
             .map(|generated| generated.world)
-            .map_err(|e| fail(e.to_string())),
-        Some((_, GenSeeds::Range(a, b))) => Err(fail(format!(
-            "names a set of {} generated worlds; this command takes one world (e.g. gen:KIND:{a})",
-            b - a
-        ))),
+            .map_err(|e| fail(WorldProblem::Generator(e))),
+        Some((_, GenSeeds::Range(a, b))) => Err(fail(WorldProblem::Name(NameError::SetForOne {
+            count: b - a,
+            first: a,
+        }))),
         None => World::resolve(name),
     }
 }

@@ -3,6 +3,7 @@
 //! world of a name uses the default options (30 x 30 m, 30 x 30 cells, the kind's density).
 
 use super::GenKind;
+use crate::error::NameError;
 
 /// The most worlds one `gen:KIND:A..B` may name.
 pub const MAX_SET_SIZE: u64 = 1_000_000;
@@ -41,21 +42,26 @@ pub enum GenSeeds {
 
 /// Parses a name starting with `gen:`; `Ok(None)` for any other name. The error is one line
 /// naming what is wrong.
-pub fn parse_gen_name(name: &str) -> Result<Option<(GenKind, GenSeeds)>, String> {
+pub fn parse_gen_name(name: &str) -> Result<Option<(GenKind, GenSeeds)>, NameError> {
     let Some(rest) = name.strip_prefix("gen:") else {
         return Ok(None);
     };
     let kinds = GenKind::ALL.map(GenKind::name).join(", ");
     let Some((kind, seeds)) = rest.split_once(':') else {
-        return Err(format!(
-            "`{name}`: a generated world is gen:KIND:SEED or gen:KIND:A..B (kinds: {kinds})"
-        ));
+        return Err(NameError::NotGenForm {
+            name: name.to_string(),
+            kinds,
+        });
     };
-    let kind = GenKind::from_name(kind)
-        .ok_or_else(|| format!("`{name}`: no generator `{kind}` (kinds: {kinds})"))?;
+    let kind = GenKind::from_name(kind).ok_or_else(|| NameError::NoGenerator {
+        name: name.to_string(),
+        kind: kind.to_string(),
+        kinds,
+    })?;
     let number = |text: &str| {
-        text.parse::<u64>().map_err(|_| {
-            format!("`{name}`: `{text}` is not a seed (a whole number from 0 to 2^64-1)")
+        text.parse::<u64>().map_err(|_| NameError::BadSeed {
+            name: name.to_string(),
+            text: text.to_string(),
         })
     };
     let seeds = match seeds.split_once("..") {
@@ -63,15 +69,17 @@ pub fn parse_gen_name(name: &str) -> Result<Option<(GenKind, GenSeeds)>, String>
         Some((a, b)) => {
             let (a, b) = (number(a)?, number(b)?);
             if b <= a {
-                return Err(format!(
-                    "`{name}`: the range {a}..{b} is empty (A..B is seeds A to B-1, B > A)"
-                ));
+                return Err(NameError::EmptyRange {
+                    name: name.to_string(),
+                    range: (a, b),
+                });
             }
             if b - a > MAX_SET_SIZE {
-                return Err(format!(
-                    "`{name}`: {} worlds, more than the limit of {MAX_SET_SIZE}",
-                    b - a
-                ));
+                return Err(NameError::TooMany {
+                    name: name.to_string(),
+                    count: b - a,
+                    max: MAX_SET_SIZE,
+                });
             }
             GenSeeds::Range(a, b)
         }
@@ -81,7 +89,7 @@ pub fn parse_gen_name(name: &str) -> Result<Option<(GenKind, GenSeeds)>, String>
 
 /// The worlds of a list of names (each a file, a bundled name, `gen:KIND:S` or
 /// `gen:KIND:A..B`), in order.
-pub fn expand_world_set<S: AsRef<str>>(names: &[S]) -> Result<Vec<WorldName>, String> {
+pub fn expand_world_set<S: AsRef<str>>(names: &[S]) -> Result<Vec<WorldName>, NameError> {
     let mut out = Vec::new();
     for name in names {
         let name = name.as_ref().trim();
@@ -97,7 +105,7 @@ pub fn expand_world_set<S: AsRef<str>>(names: &[S]) -> Result<Vec<WorldName>, St
         }
     }
     if out.is_empty() {
-        return Err("no world given".into());
+        return Err(NameError::NoWorld);
     }
     Ok(out)
 }
@@ -136,7 +144,7 @@ mod tests {
             )))
         );
         assert_eq!(parse_gen_name("complex.ron"), Ok(None));
-        let err = |n: &str| parse_gen_name(n).unwrap_err();
+        let err = |n: &str| parse_gen_name(n).unwrap_err().to_string();
         assert!(
             err("gen:lava:1").contains("no generator `lava`"),
             "{}",
