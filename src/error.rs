@@ -1,5 +1,5 @@
-//! The library's typed errors: what went wrong, in which file, where in it.
-//! Every variant renders as one line; the binary maps all of them to exit code 2.
+//! The library's typed errors, all of them: what went wrong, in which file or setting, where
+//! in it. Every variant renders as one line; the binary maps all of them to exit code 2.
 
 use std::path::PathBuf;
 
@@ -403,6 +403,21 @@ pub enum GenError {
         attempts: u64,
     },
 }
+
+/// A learner setting outside what training accepts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid learner config: {field} {rule}")]
+pub struct ConfigError {
+    /// The setting (as named in `--set`).
+    pub field: &'static str,
+    /// What it must be.
+    pub rule: String,
+}
+
+/// A shard that is not `k/n` with 1 <= k <= n.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("--shard {0}: expected k/n with 1 <= k <= n, e.g. 2/8")]
+pub struct ShardError(pub String);
 
 /// A policy file that cannot be used.
 #[derive(Debug, thiserror::Error)]

@@ -7,6 +7,8 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::error::ShardError;
+
 /// One slice of a run list: `index` of `count`, 1-based. `1/1` is the whole sweep.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
@@ -57,11 +59,6 @@ impl FromStr for Shard {
         Shard::new(index, count).map_err(|_| bad())
     }
 }
-
-/// A shard that is not `k/n` with 1 <= k <= n.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("--shard {0}: expected k/n with 1 <= k <= n, e.g. 2/8")]
-pub struct ShardError(pub String);
 
 impl fmt::Display for Shard {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::env::{Encoding, RewardPreset};
+pub use crate::error::ConfigError;
 use crate::grid::Task;
 
 /// How the bootstrap action is chosen and valued.
@@ -534,13 +535,3 @@ pub const LIMITS: Limits = Limits {
     hidden_layers: 16,
     hidden_width: 8_192,
 };
-
-/// A learner setting outside what training accepts.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid learner config: {field} {rule}")]
-pub struct ConfigError {
-    /// The setting (as named in `--set`).
-    pub field: &'static str,
-    /// What it must be.
-    pub rule: String,
-}
