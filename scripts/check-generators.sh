@@ -6,6 +6,7 @@
 # Settings (environment):
 #   N          seeds per kind                  (default: 1000)
 #   FROM       first seed                      (default: 0)
+#   KINDS      the kinds, space-separated      (default: all)
 #   ROVER_SIM  the rover-sim binary            (default: built here)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +23,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 failures=0
-for kind in rocks orchard maze rooms mixed; do
+kinds=${KINDS:-rocks orchard maze rooms u-traps serpentine corridor open dense slalom rings mixed}
+for kind in $kinds; do
   for seed in $(seq "$FROM" $((FROM + N - 1))); do
     "$ROVER_SIM" gen "$kind" --seed "$seed" --out "$work/a.ron" 2>/dev/null
     "$ROVER_SIM" gen "$kind" --seed "$seed" > "$work/b.ron"
@@ -40,4 +42,4 @@ done
 if [ "$failures" -gt 0 ]; then
   echo "$failures failures"; exit 1
 fi
-echo "all $((5 * N)) worlds: deterministic, valid, solvable, start and goal at least 30 moves apart"
+echo "all $(( $(echo $kinds | wc -w) * N )) worlds: deterministic, valid, solvable, start and goal at least 30 moves apart"

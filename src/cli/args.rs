@@ -75,7 +75,10 @@ pub struct GenArgs {
     pub cells: (usize, usize),
     /// How much is obstacle, 0 to 1 (per kind: rocks, share of cells blocked, 0.22; orchard,
     /// share of tree positions planted, 0.9; maze, share of a perfect maze's walls kept, 0.9;
-    /// rooms, share of walls between rooms without an extra doorway, 0.5).
+    /// rooms, share of walls between rooms without an extra doorway, 0.5; u-traps, the pens'
+    /// share of the height, 0.5; serpentine, slalom, rings, share of the walls, fences or
+    /// rings drawn, 1; corridor, share of the links beside it left closed, 0.9; open and
+    /// dense, share of the cells covered, 0.04 and 0.3).
     #[arg(long, allow_negative_numbers = true)]
     pub density: Option<f32>,
     /// Write the world to FILE (atomically) instead of printing it.

@@ -1,4 +1,4 @@
-//! The four layouts a generator draws: obstacles in metres from a seeded random stream.
+//! The four classic layouts a generator draws (and the dispatch to the courses): obstacles in metres from a seeded random stream.
 //! Walls are boxes over whole cells, inset a little so they block only the cells they cover;
 //! passages are wide enough that the rover's growth on the grid leaves them open.
 
@@ -7,10 +7,12 @@ use rand_chacha::ChaCha8Rng;
 use rapier2d::parry::math::Vector;
 use rapier2d::parry::transformation::convex_hull;
 
-use super::{GenKind, GenOptions};
-use crate::world::{Obstacle, RoverSpec};
+use super::GenKind;
+use super::courses;
+use super::frame::{Ends, Frame, Region};
+use crate::world::Obstacle;
 
-/// A concrete layout (what `mixed` resolves to).
+/// A concrete layout (what `mixed` resolves to, or a kind's own).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layout {
     /// See [`GenKind::Rocks`].
@@ -21,11 +23,25 @@ pub enum Layout {
     Maze,
     /// See [`GenKind::Rooms`].
     Rooms,
+    /// See [`GenKind::UTraps`].
+    UTraps,
+    /// See [`GenKind::Serpentine`].
+    Serpentine,
+    /// See [`GenKind::Corridor`].
+    Corridor,
+    /// See [`GenKind::Open`].
+    Open,
+    /// See [`GenKind::Dense`].
+    Dense,
+    /// See [`GenKind::Slalom`].
+    Slalom,
+    /// See [`GenKind::Rings`].
+    Rings,
 }
 
 impl Layout {
-    /// The four layouts, in the order `mixed` draws from.
-    pub const ALL: [Layout; 4] = [Layout::Rocks, Layout::Orchard, Layout::Maze, Layout::Rooms];
+    /// The four layouts `mixed` draws from, in its order.
+    pub const MIXED: [Layout; 4] = [Layout::Rocks, Layout::Orchard, Layout::Maze, Layout::Rooms];
 
     /// The layout of a kind other than `mixed`.
     pub(super) fn of(kind: GenKind) -> Layout {
@@ -33,6 +49,13 @@ impl Layout {
             GenKind::Orchard => Layout::Orchard,
             GenKind::Maze => Layout::Maze,
             GenKind::Rooms => Layout::Rooms,
+            GenKind::UTraps => Layout::UTraps,
+            GenKind::Serpentine => Layout::Serpentine,
+            GenKind::Corridor => Layout::Corridor,
+            GenKind::Open => Layout::Open,
+            GenKind::Dense => Layout::Dense,
+            GenKind::Slalom => Layout::Slalom,
+            GenKind::Rings => Layout::Rings,
             GenKind::Rocks | GenKind::Mixed => Layout::Rocks,
         }
     }
@@ -44,6 +67,13 @@ impl Layout {
             Layout::Orchard => GenKind::Orchard,
             Layout::Maze => GenKind::Maze,
             Layout::Rooms => GenKind::Rooms,
+            Layout::UTraps => GenKind::UTraps,
+            Layout::Serpentine => GenKind::Serpentine,
+            Layout::Corridor => GenKind::Corridor,
+            Layout::Open => GenKind::Open,
+            Layout::Dense => GenKind::Dense,
+            Layout::Slalom => GenKind::Slalom,
+            Layout::Rings => GenKind::Rings,
         }
     }
 
@@ -54,95 +84,28 @@ impl Layout {
             Layout::Orchard => orchard(frame, density, rng),
             Layout::Maze => maze(frame, density, rng),
             Layout::Rooms => rooms(frame, density, rng),
-        }
-    }
-}
-
-/// The arena as the layouts see it: cells, their size and how wide a passage must be.
-pub(super) struct Frame {
-    cols: usize,
-    rows: usize,
-    cw: f32,
-    ch: f32,
-    /// Cells a passage needs across so that at least one stays free after growth.
-    passage: usize,
-}
-
-impl Frame {
-    pub(super) fn new(options: &GenOptions) -> Frame {
-        let (cols, rows) = options.cells;
-        let (cw, ch) = (options.size.0 / cols as f32, options.size.1 / rows as f32);
-        let cell = cw.min(ch);
-        // The grid grows obstacles by what the rover's clearance exceeds half a cell
-        // (docs/world-format.md); a wall inset by `inset` then blocks `grow` cells beyond it.
-        let rover = RoverSpec::default();
-        let inflation = (rover.radius + rover.margin - 0.5 * cell).max(0.0);
-        let grow = if inflation <= Frame::inset(cell) {
-            0
-        } else {
-            ((inflation - Frame::inset(cell)) / cell).ceil() as usize
-        };
-        Frame {
-            cols,
-            rows,
-            cw,
-            ch,
-            passage: 1 + 2 * grow,
+            Layout::UTraps => courses::u_traps(frame, density, rng),
+            Layout::Serpentine => courses::serpentine(frame, density, rng),
+            Layout::Corridor => courses::corridor(frame, density, rng),
+            Layout::Open => courses::open(frame, density, rng),
+            Layout::Dense => courses::dense(frame, density, rng),
+            Layout::Slalom => courses::slalom(frame, density, rng),
+            Layout::Rings => courses::rings(frame, density, rng),
         }
     }
 
-    fn inset(cell: f32) -> f32 {
-        0.05 * cell
-    }
-
-    /// A box over cells `c0..=c1` x `r0..=r1`, inset so that it overlaps no other cell.
-    fn cell_box(&self, (c0, c1): (usize, usize), (r0, r1): (usize, usize)) -> Obstacle {
-        let inset = Frame::inset(self.cw.min(self.ch));
-        Obstacle::Box {
-            center: (
-                0.5 * (c0 + c1 + 1) as f32 * self.cw,
-                0.5 * (r0 + r1 + 1) as f32 * self.ch,
-            ),
-            half_extents: (
-                0.5 * (c1 - c0 + 1) as f32 * self.cw - inset,
-                0.5 * (r1 - r0 + 1) as f32 * self.ch - inset,
-            ),
-            angle: 0.0,
-        }
-    }
-
-    /// Boxes covering exactly the `true` cells of a cols x rows wall map: runs along rows
-    /// where they are longer than one cell, along columns otherwise.
-    fn wall_boxes(&self, wall: &[bool]) -> Vec<Obstacle> {
-        let (cols, rows) = (self.cols, self.rows);
-        let mut covered = vec![false; wall.len()];
-        let open =
-            |c: usize, r: usize, covered: &[bool]| wall[r * cols + c] && !covered[r * cols + c];
-        let mut boxes = Vec::new();
-        for r in 0..rows {
-            for c in 0..cols {
-                if !open(c, r, &covered) {
-                    continue;
-                }
-                let mut c1 = c;
-                while c1 + 1 < cols && open(c1 + 1, r, &covered) {
-                    c1 += 1;
-                }
-                let mut r1 = r;
-                if c1 == c {
-                    while r1 + 1 < rows && open(c, r1 + 1, &covered) {
-                        r1 += 1;
-                    }
-                }
-                for rr in r..=r1 {
-                    for cc in c..=c1 {
-                        covered[rr * cols + cc] = true;
-                    }
-                }
-                boxes.push(self.cell_box((c, c1), (r, r1)));
+    /// Where its start and goal go: the courses put them where the course tests the planner.
+    pub(super) fn ends(self) -> Ends {
+        match self {
+            Layout::Rocks | Layout::Orchard | Layout::Maze | Layout::Rooms | Layout::Dense => {
+                Ends::Anywhere
             }
+            Layout::UTraps => Ends::Between(Region::WEST_MIDDLE, Region::EAST_MIDDLE),
+            Layout::Corridor | Layout::Slalom => Ends::Between(Region::WEST, Region::EAST),
+            Layout::Serpentine => Ends::Between(Region::SOUTH, Region::NORTH),
+            Layout::Open => Ends::Between(Region::SOUTH_WEST, Region::NORTH_EAST),
+            Layout::Rings => Ends::Between(Region::WEST, Region::CENTRE),
         }
-        boxes
     }
 }
 
@@ -194,20 +157,7 @@ fn rocks(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
             }
         };
         // Coverage estimate: cells whose centre lies within the rock's reach plus half a cell.
-        let reach = 0.85 * r + 0.5 * cell;
-        let cells = |lo: f32, hi: f32, size: f32, n: usize| {
-            ((lo / size).floor().max(0.0) as usize)..((hi / size).ceil().min(n as f32) as usize)
-        };
-        for row in cells(y - reach, y + reach, f.ch, f.rows) {
-            for col in cells(x - reach, x + reach, f.cw, f.cols) {
-                let (cx, cy) = ((col as f32 + 0.5) * f.cw, (row as f32 + 0.5) * f.ch);
-                let i = row * f.cols + col;
-                if !covered[i] && (cx - x).hypot(cy - y) < reach {
-                    covered[i] = true;
-                    count += 1;
-                }
-            }
-        }
+        count += f.cover(&mut covered, (x, y), 0.85 * r + 0.5 * cell);
         obstacles.push(obstacle);
     }
     obstacles

@@ -1,4 +1,5 @@
-//! Seeded world generators: `rocks`, `orchard`, `maze`, `rooms` and `mixed` write ordinary
+//! Seeded world generators: `rocks`, `orchard`, `maze`, `rooms`, `mixed` and the courses
+//! (`u-traps`, `serpentine`, `corridor`, `open`, `dense`, `slalom`, `rings`) write ordinary
 //! worlds (boxes, circles and convex polygons, not cells) whose rasterised grid is solvable
 //! with start and goal far apart; the `gen:KIND:S` and `gen:KIND:A..B` world names; and the
 //! seed ranges (training below [`TEST_SEEDS_FROM`], held-out tests from it on).
@@ -9,6 +10,10 @@ pub use names::{
     GenSeeds, MAX_SET_SIZE, WorldName, expand_world_set, parse_gen_name, test_seed_warning,
 };
 
+mod courses;
+mod frame;
+
+use frame::{Ends, Region};
 mod layouts;
 mod names;
 
@@ -27,29 +32,51 @@ pub const TEST_SEEDS_FROM: u64 = 1_000_000;
 /// is not solvable, or has no start and goal far enough apart, is drawn again).
 const ATTEMPTS: u64 = 64;
 
-/// The generator families.
+/// The generator families. The numbers seed each kind's random streams: a new kind takes
+/// the next one, so that the worlds of the others stay the same.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum GenKind {
     /// Scattered convex rocks and round boulders.
-    Rocks,
+    Rocks = 0,
     /// Rows of trees with gaps, a few missing trees and cross aisles.
-    Orchard,
+    Orchard = 1,
     /// A maze of box walls; corridors stay passable after the rover's growth.
-    Maze,
+    Maze = 2,
     /// Rooms walled by boxes with doorways, some furniture inside.
-    Rooms,
-    /// One of the four, chosen by the seed.
-    Mixed,
+    Rooms = 3,
+    /// One of rocks, orchard, maze and rooms, chosen by the seed.
+    Mixed = 4,
+    /// U-shaped pens open toward the start, across the way to the goal.
+    UTraps = 5,
+    /// Walls from side to side with gaps at alternating ends: a zig-zag from south to north.
+    Serpentine = 6,
+    /// One narrow corridor winding from west to east through blocked ground, with dead ends.
+    Corridor = 7,
+    /// An open field with a few obstacles, start and goal at opposite corners.
+    Open = 8,
+    /// Clutter everywhere: small discs and rotated boxes.
+    Dense = 9,
+    /// Fences from north to south with gates alternating high and low.
+    Slalom = 10,
+    /// Nested square rings with one opening each, the goal in the middle.
+    Rings = 11,
 }
 
 impl GenKind {
     /// Every kind, `mixed` last.
-    pub const ALL: [GenKind; 5] = [
+    pub const ALL: [GenKind; 12] = [
         GenKind::Rocks,
         GenKind::Orchard,
         GenKind::Maze,
         GenKind::Rooms,
+        GenKind::UTraps,
+        GenKind::Serpentine,
+        GenKind::Corridor,
+        GenKind::Open,
+        GenKind::Dense,
+        GenKind::Slalom,
+        GenKind::Rings,
         GenKind::Mixed,
     ];
 
@@ -61,6 +88,13 @@ impl GenKind {
             GenKind::Maze => "maze",
             GenKind::Rooms => "rooms",
             GenKind::Mixed => "mixed",
+            GenKind::UTraps => "u-traps",
+            GenKind::Serpentine => "serpentine",
+            GenKind::Corridor => "corridor",
+            GenKind::Open => "open",
+            GenKind::Dense => "dense",
+            GenKind::Slalom => "slalom",
+            GenKind::Rings => "rings",
         }
     }
 
@@ -77,6 +111,11 @@ impl GenKind {
             GenKind::Maze => 0.9,
             GenKind::Rooms => 0.5,
             GenKind::Mixed => f32::NAN,
+            GenKind::UTraps => 0.5,
+            GenKind::Serpentine | GenKind::Slalom | GenKind::Rings => 1.0,
+            GenKind::Corridor => 0.9,
+            GenKind::Open => 0.04,
+            GenKind::Dense => 0.3,
         }
     }
 }
@@ -97,7 +136,10 @@ pub struct GenOptions {
     /// How much of the world is obstacle, in [0, 1]; `None` takes the kind's default.
     /// rocks: share of the cells blocked (0.22); orchard: share of the tree positions planted
     /// (0.9); maze: share of the walls a perfect maze has that are kept (0.9; fewer walls
-    /// make loops); rooms: share of the walls between rooms that get no extra doorway (0.5).
+    /// make loops); rooms: share of the walls between rooms that get no extra doorway (0.5);
+    /// u-traps: the pens' share of the height (0.5); serpentine, slalom, rings: share of the
+    /// walls, fences or rings drawn (1); corridor: share of the links beside it left closed
+    /// (0.9); open and dense: share of the cells covered (0.04, 0.3).
     pub density: Option<f32>,
 }
 
@@ -170,13 +212,13 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
     for attempt in 0..ATTEMPTS {
         let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(kind, seed, attempt));
         let layout = match kind {
-            GenKind::Mixed => Layout::ALL[rng.random_range(0..Layout::ALL.len())],
+            GenKind::Mixed => Layout::MIXED[rng.random_range(0..Layout::MIXED.len())],
             other => Layout::of(other),
         };
         let density = options
             .density
             .unwrap_or_else(|| layout.kind().default_density());
-        let frame = layouts::Frame::new(options);
+        let frame = frame::Frame::new(options);
         let obstacles = layout.draw(&frame, density, &mut rng);
         let mut world = World {
             name: format!("gen-{}-{seed}", kind.name()),
@@ -193,7 +235,7 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
             movers: Vec::new(),
         };
         let grid = OccupancyGrid::from_world(&world);
-        let Some((start, goal)) = pick_endpoints(&grid, min_moves, &mut rng) else {
+        let Some((start, goal)) = pick_endpoints(&grid, layout.ends(), min_moves, &mut rng) else {
             continue;
         };
         world.start = grid.cell_center(start);
@@ -354,29 +396,40 @@ fn stream_seed(kind: GenKind, seed: u64, attempt: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// A start in the largest free region and a goal at least `min_moves` moves from it by the
-/// grid's 4-connected paths; `None` when the region has no two cells that far apart.
+/// A start and a goal at least `min_moves` moves apart by the grid's 4-connected paths, each
+/// in its region of `ends` (anywhere free for [`Ends::Anywhere`]); `None` when no two such
+/// cells are that far apart.
 fn pick_endpoints(
     grid: &OccupancyGrid,
+    ends: Ends,
     min_moves: usize,
     rng: &mut ChaCha8Rng,
 ) -> Option<(Cell, Cell)> {
-    let free: Vec<Cell> = (0..grid.cols() * grid.rows())
+    let (cols, rows) = (grid.cols(), grid.rows());
+    let within = |region: Option<Region>, c: &Cell| {
+        region.is_none_or(|r| r.holds(c.col as usize, c.row as usize, cols, rows))
+    };
+    let (from, to) = match ends {
+        Ends::Anywhere => (None, None),
+        Ends::Between(a, b) => (Some(a), Some(b)),
+    };
+    let free: Vec<Cell> = (0..cols * rows)
         .map(|i| grid.cell_of_index(i))
         .filter(|c| !grid.is_blocked(*c))
         .collect();
-    if free.is_empty() {
+    let starts: Vec<Cell> = free.iter().copied().filter(|c| within(from, c)).collect();
+    if starts.is_empty() {
         return None;
     }
     for _ in 0..16 {
-        let start = free[rng.random_range(0..free.len())];
+        let start = starts[rng.random_range(0..starts.len())];
         let distances = crate::grid::distances_from(grid, start);
         let far: Vec<Cell> = free
             .iter()
             .copied()
             .filter(|c| {
                 let d = distances[grid.index(*c)];
-                d != u32::MAX && d as usize >= min_moves
+                d != u32::MAX && d as usize >= min_moves && within(to, c)
             })
             .collect();
         if !far.is_empty() {
@@ -463,6 +516,55 @@ mod tests {
         }
     }
 
+    /// Each course is what its name says, on the default 30 x 30 grid, over eight seeds: the
+    /// blocked share of the clutter kinds, where the start and goal lie, and how much longer
+    /// than the arena's width the way is where a course makes it long.
+    #[test]
+    fn each_course_is_what_it_says() {
+        let options = GenOptions::default();
+        let width = options.cells.0;
+        for seed in 0..8 {
+            let task = |kind| {
+                let g = generate(kind, seed, &options).unwrap();
+                let task = Task::new(&g.world).unwrap();
+                let cells = task.grid.cols() * task.grid.rows();
+                let blocked = (0..cells)
+                    .filter(|&i| task.grid.is_blocked(task.grid.cell_of_index(i)))
+                    .count() as f32
+                    / cells as f32;
+                (task, blocked)
+            };
+            let (open, blocked) = task(GenKind::Open);
+            assert!(blocked < 0.1, "open {seed}: {blocked}");
+            assert!(open.start.col < 6 && open.start.row < 6, "open {seed}");
+            assert!(open.goal.col >= 24 && open.goal.row >= 24, "open {seed}");
+            let (_, blocked) = task(GenKind::Dense);
+            assert!(blocked > 0.2, "dense {seed}: {blocked}");
+            let (_, blocked) = task(GenKind::Corridor);
+            assert!(blocked > 0.6, "corridor {seed}: {blocked}");
+            let (serpentine, _) = task(GenKind::Serpentine);
+            assert!(serpentine.shortest_moves() > 4 * width, "serpentine {seed}");
+            let (slalom, _) = task(GenKind::Slalom);
+            assert!(slalom.shortest_moves() > 2 * width, "slalom {seed}");
+            let (rings, _) = task(GenKind::Rings);
+            assert!(rings.shortest_moves() > 2 * width, "rings {seed}");
+            assert!(
+                (13..17).contains(&rings.goal.col),
+                "rings {seed}: goal in the middle"
+            );
+            let (traps, _) = task(GenKind::UTraps);
+            assert!(
+                traps.start.col < 6 && traps.goal.col >= 24,
+                "u-traps {seed}"
+            );
+            // Walking straight east from the start runs into a pen's back wall.
+            let row = traps.start.row;
+            let wall = (traps.start.col..width as u16)
+                .any(|col| traps.grid.is_blocked(Cell::new(col, row)));
+            assert!(wall, "u-traps {seed}: the straight way east is walled");
+        }
+    }
+
     #[test]
     fn kinds_differ_and_seeds_differ() {
         let options = GenOptions::default();
@@ -478,7 +580,7 @@ mod tests {
                 )
             })
             .collect();
-        assert_eq!(layouts.len(), 4, "{layouts:?}");
+        assert_eq!(layouts.len(), Layout::MIXED.len(), "{layouts:?}");
     }
 
     #[test]
