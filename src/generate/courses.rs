@@ -91,8 +91,8 @@ pub(super) fn serpentine(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<O
 }
 
 /// Everything blocked but one corridor, a passage wide, winding from the west edge to the
-/// east on a lattice (a random depth-first walk); `1 - density` of the lattice links beside
-/// it are opened as dead ends.
+/// east edge on a lattice (a random depth-first walk); `1 - density` of the lattice links
+/// beside it are opened as dead ends.
 pub(super) fn corridor(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
     let p = f.passage;
     let pitch = p + 1;
@@ -111,10 +111,17 @@ pub(super) fn corridor(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obs
     let start = (0, rng.random_range(0..ny));
     let mut path = vec![start];
     seen[start.1 * nx] = true;
-    // A depth-first walk until it reaches the east column: the corridor is its stack.
+    // A depth-first walk: the corridor is its stack the first time it stands in the east
+    // column after visiting half the lattice (the longest such stack if it never does).
+    let (mut visited, mut longest): (usize, Vec<(usize, usize)>) = (1, Vec::new());
     while let Some(&(i, j)) = path.last() {
         if i + 1 == nx {
-            break;
+            if path.len() > longest.len() {
+                longest.clone_from(&path);
+            }
+            if 2 * visited >= nx * ny {
+                break;
+            }
         }
         let next: Vec<(usize, usize)> = [(1i32, 0i32), (0, 1), (0, -1), (-1, 0)]
             .iter()
@@ -129,12 +136,20 @@ pub(super) fn corridor(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obs
         }
         let to = next[rng.random_range(0..next.len())];
         seen[to.1 * nx + to.0] = true;
+        visited += 1;
         path.push(to);
     }
+    let path = longest;
     for pair in path.windows(2) {
         carve(&mut walls, pair[0], pair[1]);
     }
-    carve(&mut walls, path[0], path[0]);
+    // Its ends reach the west and east edges, where the start and goal go.
+    let ((c0, r0), (c1, r1)) = (
+        node(path[0].0, path[0].1),
+        node(nx - 1, path[path.len() - 1].1),
+    );
+    walls.set((0, c0 + p - 1), (r0, r0 + p - 1), false);
+    walls.set((c1, f.cols - 1), (r1, r1 + p - 1), false);
     // Dead ends off the corridor.
     for &(i, j) in &path {
         for (a, b) in [(i + 1, j), (i, j + 1)] {
