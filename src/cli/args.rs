@@ -81,6 +81,10 @@ pub struct GenArgs {
     /// dense, share of the cells covered, 0.04 and 0.3).
     #[arg(long, allow_negative_numbers = true)]
     pub density: Option<f32>,
+    /// The world's name (default gen-KIND-SEED): one plain path component, as it names run
+    /// folders.
+    #[arg(long, value_name = "NAME")]
+    pub name: Option<String>,
     /// Write the world to FILE (atomically) instead of printing it.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,

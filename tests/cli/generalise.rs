@@ -53,6 +53,23 @@ fn bad_gen_names_and_flags_are_one_line_errors() {
     assert_refused(&["gen", "rocks", "--cells", "3x3"], "--cells");
     assert_refused(&["gen", "rocks", "--size", "30"], "--size");
     assert_refused(&["gen", "lava"], "lava");
+    assert_refused(
+        &["gen", "rings", "--name", "../rings"],
+        "cannot name a run folder",
+    );
+}
+
+#[test]
+fn a_named_course_is_the_same_world_under_its_name_and_says_how_to_make_it_again() {
+    let plain = stdout(&rover_sim(&["gen", "u-traps", "--seed", "3"]));
+    let named = rover_sim(&["gen", "u-traps", "--seed", "3", "--name", "traps-a"]);
+    assert!(named.status.success(), "{}", stderr(&named));
+    let named = stdout(&named);
+    assert!(named.contains("name: \"traps-a\""), "{named}");
+    assert!(named.contains("--seed 3 --size 30x30 --cells 30x30 --name traps-a`"));
+    // Only the name and its header differ.
+    let body = |text: &str| text.lines().skip(4).collect::<Vec<_>>().join("\n");
+    assert_eq!(body(&plain), body(&named));
 }
 
 #[test]

@@ -14,7 +14,13 @@ pub fn gen_world(args: &GenArgs) -> Result<()> {
         cells: args.cells,
         density: args.density,
     };
-    let generated = generate(args.kind, args.seed, &options)?;
+    if let Some(name) = &args.name {
+        crate::rundir::RunDir::check_component("world", name)?;
+    }
+    let mut generated = generate(args.kind, args.seed, &options)?;
+    if let Some(name) = &args.name {
+        generated.world.name.clone_from(name);
+    }
     let text = to_ron(&generated, args.kind, args.seed, &options);
     if generated.world.obstacles.is_empty() {
         eprintln!(
