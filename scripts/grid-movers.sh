@@ -57,8 +57,10 @@ print("|---|---|---|---|" + "---|" * len(variants))
 for w in worlds:
     rw = [r for r in runs if r["world"] == w]
     base = {p["planner"]: p for p in rw[0]["planners"][1:]}
+    # Runs before 2026-12-22 named the replanning baseline "astar-replanning".
+    base.setdefault("astar-replan", base.get("astar-replanning"))
     line = f"| {w} | {rw[0]['shortest_path']} |"
-    for name in ["astar-blind", "astar-replanning"]:
+    for name in ["astar-blind", "astar-replan"]:
         line += f" {base[name]['reached']}/{judge} ({base[name]['mover_hits']}) |"
     for v in variants:
         rv = [r for r in rw if r["variant"] == v]

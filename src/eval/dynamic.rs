@@ -15,10 +15,9 @@ use crate::report::ExecutionReport;
 use crate::rl::Policy;
 use crate::world::World;
 
-/// The baseline planners' names in `results.json` and the tables.
-pub const ASTAR_BLIND: &str = "astar-blind";
-/// A* repaired while driving.
-pub const ASTAR_REPLAN: &str = "astar-replan";
+/// The baseline planners' names in `results.json` and the tables: the same two names as the
+/// grid's baselines, here driven in physics (blind, and repaired while driving).
+pub use crate::rl::{ASTAR_BLIND, ASTAR_REPLAN};
 
 /// The closed-loop drive of a trained run's path, seeded with the run's seed.
 pub fn drive_trained(

@@ -12,6 +12,13 @@ use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 use crate::grid::{Task, shortest_path};
 use crate::sim::MoverDraw;
 
+/// The A* baselines' names, one per kind of baseline wherever it runs: the path planned on the
+/// static grid and followed blind, and A* that replans around the movers it meets (here at every
+/// move on the grid; in `eval`, by repairs while driving in physics).
+pub const ASTAR_BLIND: &str = "astar-blind";
+/// A* that replans around the movers (see [`ASTAR_BLIND`]).
+pub const ASTAR_REPLAN: &str = "astar-replan";
+
 /// One planner on one seed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct MoverRun {

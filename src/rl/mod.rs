@@ -3,8 +3,8 @@
 //! convergence metrics, whole training runs (on one world or a set of them), Q-maps, saved
 //! policies, and planners judged among a world's movers on the grid.
 pub use among_movers::{
-    MoverRun, astar_blind_among_movers, astar_replanning_among_movers, policy_among_movers,
-    summarise,
+    ASTAR_BLIND, ASTAR_REPLAN, MoverRun, astar_blind_among_movers, astar_replanning_among_movers,
+    policy_among_movers, summarise,
 };
 pub use config::{
     ActionMask, ConfigError, LIMITS, LearnerConfig, Limits, LossKind, ReplayKind, TargetRule,

@@ -150,7 +150,7 @@ fn trained_among_the_movers_a_policy_is_judged_against_blind_astar_on_the_same_s
     assert_eq!(report["grid_movers_in_training"], true);
     let planners = report["planners"].as_array().unwrap();
     assert_eq!(planners[1]["planner"], "astar-blind");
-    assert_eq!(planners[2]["planner"], "astar-replanning");
+    assert_eq!(planners[2]["planner"], "astar-replan");
     for planner in planners {
         let runs = planner["runs"].as_array().unwrap();
         assert_eq!(runs.len(), 6);
@@ -172,7 +172,12 @@ fn trained_among_the_movers_a_policy_is_judged_against_blind_astar_on_the_same_s
             assert_eq!(run["moves"], 54);
         }
     }
-    assert!(judge(&["--among-movers", "3"]).contains("astar-replanning reached"));
+    let text = judge(&["--among-movers", "3"]);
+    assert!(
+        text.lines()
+            .any(|l| l.trim_start().starts_with("astar-replan ") && l.contains(" reached ")),
+        "{text}"
+    );
 }
 
 #[test]

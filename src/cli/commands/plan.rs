@@ -11,8 +11,8 @@ use crate::grid::Task;
 use crate::plan::plan_path;
 use crate::report::{PlannerReport, Report};
 use crate::rl::{
-    MoverRun, Policy, astar_blind_among_movers, astar_replanning_among_movers, policy_among_movers,
-    summarise,
+    ASTAR_BLIND, ASTAR_REPLAN, MoverRun, Policy, astar_blind_among_movers,
+    astar_replanning_among_movers, policy_among_movers, summarise,
 };
 
 /// Prints the greedy path of `--policy` on `--world`.
@@ -83,8 +83,8 @@ fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u
             "grid_movers_in_training": policy.config().grid_movers,
             "planners": [
                 entry(&planner, &policy_runs),
-                entry("astar-blind", &astar_runs),
-                entry("astar-replanning", &replanning_runs),
+                entry(ASTAR_BLIND, &astar_runs),
+                entry(ASTAR_REPLAN, &replanning_runs),
             ],
         });
         writeln!(out, "{value}")?;
@@ -97,8 +97,8 @@ fn among_movers(args: &PlanArgs, world: &str, task: &Task, policy: &Policy, n: u
     )?;
     for (name, runs) in [
         (planner.as_str(), &policy_runs),
-        ("astar-blind", &astar_runs),
-        ("astar-replanning", &replanning_runs),
+        (ASTAR_BLIND, &astar_runs),
+        (ASTAR_REPLAN, &replanning_runs),
     ] {
         let (reached, hits, mean) = summarise(runs);
         let mean = mean.map_or("-".to_string(), |m| format!("{m:.1}"));
