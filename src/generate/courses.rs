@@ -54,7 +54,7 @@ pub(super) fn u_traps(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obst
         let depth = (slot / 2).max(p + 1).min(back);
         // Centred on the middle rows, where the start and goal are, a cell or two off.
         let top = f.rows.saturating_sub(tall + p + 1);
-        let middle = (f.rows - tall) / 2;
+        let middle = f.rows.saturating_sub(tall) / 2;
         let r0 = (middle + rng.random_range(0..=2))
             .saturating_sub(1)
             .clamp((p + 1).min(top), top);
@@ -78,7 +78,7 @@ pub(super) fn serpentine(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<O
         if rng.random::<f32>() < density {
             let gap = p + rng.random_range(0..=1);
             let (c0, c1) = if gap_east {
-                (0, f.cols - 1 - gap)
+                (0, (f.cols - 1).saturating_sub(gap))
             } else {
                 (gap, f.cols - 1)
             };
@@ -214,7 +214,7 @@ pub(super) fn slalom(f: &Frame, density: f32, rng: &mut ChaCha8Rng) -> Vec<Obsta
         if rng.random::<f32>() < density {
             let half = f.rows / 2;
             let (lo, hi) = if upper {
-                (half, f.rows - p)
+                (half, f.rows.saturating_sub(p))
             } else {
                 (0, half.saturating_sub(p))
             };
