@@ -339,20 +339,13 @@ impl Trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{GridSize, Obstacle};
+    use crate::world::Obstacle;
     use rapier2d::prelude::Vector;
 
     fn field(obstacles: Vec<Obstacle>) -> World {
         World {
-            name: "field".into(),
-            size: (12.0, 6.0),
-            grid: GridSize { cols: 12, rows: 6 },
-            start: (1.5, 3.5),
-            goal: (10.5, 3.5),
-            start_heading: 0.0,
-            rover: Default::default(),
             obstacles,
-            movers: vec![],
+            ..World::open_field((12, 6), (1.5, 3.5), (10.5, 3.5))
         }
     }
 

@@ -176,7 +176,7 @@ fn distance_to_segment(p: Vector, a: Vector, b: Vector) -> f32 {
 mod tests {
     use super::*;
     use crate::grid::shortest_path;
-    use crate::world::{GridSize, Obstacle};
+    use crate::world::Obstacle;
 
     fn v(x: f32, y: f32) -> Vector {
         Vector::new(x, y)
@@ -210,15 +210,8 @@ mod tests {
 
     fn world_with(obstacles: Vec<Obstacle>) -> World {
         World {
-            name: "t".into(),
-            size: (10.0, 10.0),
-            grid: GridSize { cols: 10, rows: 10 },
-            start: (0.5, 0.5),
-            goal: (9.5, 9.5),
-            start_heading: 0.0,
-            rover: Default::default(),
             obstacles,
-            movers: vec![],
+            ..World::open_field((10, 10), (0.5, 0.5), (9.5, 9.5))
         }
     }
 

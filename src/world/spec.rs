@@ -254,3 +254,26 @@ pub enum Obstacle {
         points: Vec<(f32, f32)>,
     },
 }
+
+#[cfg(test)]
+impl World {
+    /// Open ground of `cols` x `rows` cells of 1 m with no obstacle or mover and the default
+    /// rover facing east from `start` toward `goal`: the unit tests' field.
+    pub(crate) fn open_field(
+        (cols, rows): (usize, usize),
+        start: (f32, f32),
+        goal: (f32, f32),
+    ) -> World {
+        World {
+            name: "field".into(),
+            size: (cols as f32, rows as f32),
+            grid: GridSize { cols, rows },
+            start,
+            goal,
+            start_heading: 0.0,
+            rover: RoverSpec::default(),
+            obstacles: vec![],
+            movers: vec![],
+        }
+    }
+}

@@ -211,21 +211,14 @@ mod tests {
     use crate::grid::Task;
     use crate::sim::navigator::perception::AstarRepair;
     use crate::sim::physics::PhysicsConfig;
-    use crate::world::{Behaviour, GridSize, Mover, MoverShape};
+    use crate::world::{Behaviour, Mover, MoverShape};
 
     /// Open ground of 12 x 7 cells of 1 m, the rover in (1, 3) facing the goal in (10, 3),
     /// with `movers`.
     fn field(movers: Vec<Mover>) -> World {
         World {
-            name: "field".into(),
-            size: (12.0, 7.0),
-            grid: GridSize { cols: 12, rows: 7 },
-            start: (1.5, 3.5),
-            goal: (10.5, 3.5),
-            start_heading: 0.0,
-            rover: Default::default(),
-            obstacles: vec![],
             movers,
+            ..World::open_field((12, 7), (1.5, 3.5), (10.5, 3.5))
         }
     }
 
