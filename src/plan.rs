@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::env::GridEnv;
 use crate::grid::{Cell, OccupancyGrid, Task, shortest_path};
 use crate::report::{ExecutionReport, json_as_written};
-use crate::rl::{GreedyPath, Policy, SUCCESS_FACTOR};
+use crate::rl::{GreedyPath, Policy, rollout_cap};
 use crate::sim::{
     AstarRepair, ExecuteOptions, Navigator, NavigatorConfig, Physics, Repair, Trajectory,
     WaypointController, Waypoints, execute, execute_closed_loop, execute_piloted,
@@ -161,7 +161,7 @@ pub fn drive_with(
     let mut pilot_decisions = None;
     let trajectory = if let (true, Some(policy)) = (settings.policy_pilot, policy) {
         let mut env = GridEnv::for_task(task, policy.config().reward);
-        let limit = SUCCESS_FACTOR * task.shortest_moves().max(1);
+        let limit = rollout_cap(task.shortest_moves());
         let (mut last, mut decisions) = (task.start, 0);
         let trajectory = {
             let (cw, ch) = task.grid.cell_size();

@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::Policy;
+use super::policy::{Policy, rollout_cap};
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 use crate::grid::{Task, shortest_path};
 use crate::sim::MoverDraw;
@@ -45,10 +45,10 @@ pub fn astar_blind_among_movers(task: &Task, seed: u64) -> MoverRun {
 /// current cell blocked (all of them, wherever they are: more than a policy's 9 x 9 view;
 /// no prediction of where they go), its first move taken; with no way round, a move into a
 /// wall or obstacle, the only way to wait with the paper's four moves (or, with none
-/// blocked around, the static A* move). At most 2 x cells moves, as a greedy rollout.
+/// blocked around, the static A* move). Cut like a greedy rollout ([`rollout_cap`]).
 pub fn astar_replanning_among_movers(task: &Task, seed: u64) -> MoverRun {
     let mut grid = task.grid.clone();
-    walk(task, seed, 2 * task.grid.cols() * task.grid.rows(), |env| {
+    walk(task, seed, rollout_cap(task.shortest_moves()), |env| {
         let here = env.agent();
         let movers: Vec<_> = env
             .mover_cells()
@@ -111,12 +111,12 @@ fn walk(
     run
 }
 
-/// The greedy rollout of `policy` among the movers of `seed` (at most 2 x cells moves, as
-/// every greedy path).
+/// The greedy rollout of `policy` among the movers of `seed`, cut like every greedy path
+/// ([`rollout_cap`] of the static A* moves).
 pub fn policy_among_movers(policy: &Policy, task: &Task, seed: u64) -> MoverRun {
     let mut env = GridEnv::for_task(task, policy.config().reward)
         .with_task_movers(task, MoverDraw::Fixed(seed));
-    let limit = 2 * task.grid.cols() * task.grid.rows();
+    let limit = rollout_cap(task.shortest_moves());
     let (cells, last) = policy.greedy_walk(&mut env, limit);
     MoverRun {
         seed,

@@ -11,13 +11,11 @@ pub use config::{
 };
 pub use learner::{EpisodeRecord, Learner, TrainOutcome};
 pub use metrics::{average_after, reward_convergence, step_convergence};
-pub use policy::{GreedyPath, Policy};
+pub use policy::{GreedyPath, Policy, SUCCESS_FACTOR, rollout_cap};
 pub use presets::Algo;
 pub use qmap::QMap;
 pub use train::{Convergence, Trained, train, train_until};
-pub use world_set::{
-    SUCCESS_FACTOR, SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set,
-};
+pub use world_set::{SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set};
 
 mod among_movers;
 mod config;

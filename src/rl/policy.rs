@@ -14,6 +14,17 @@ use crate::error::PolicyError;
 use crate::grid::{Cell, Task};
 use crate::sim::MoverDraw;
 
+/// A greedy rollout succeeds when it reaches the goal within this many times the A* moves
+/// (steps into walls count): a policy that loops never gets there.
+pub const SUCCESS_FACTOR: usize = 4;
+
+/// The one greedy-rollout rule: at most [`SUCCESS_FACTOR`] times the A* moves between its
+/// endpoints (at least one move). Every greedy path (training's evaluations, reports, the
+/// held-out benchmark, rollouts among movers, the policy pilot) is cut by it.
+pub fn rollout_cap(shortest_moves: usize) -> usize {
+    SUCCESS_FACTOR * shortest_moves.max(1)
+}
+
 const META_CONFIG: &str = "rover_sim.config";
 /// The largest policy file read (the default 900-128-4 network takes about 470 kB).
 pub const MAX_POLICY_FILE_BYTES: u64 = 1 << 30;
@@ -95,10 +106,14 @@ impl Policy {
     }
 
     /// The greedy (epsilon = 0) rollout from the start: cells from start on, ending at the goal
-    /// or where the episode is cut off (reward floor, or 2 x cells steps).
+    /// or where the episode is cut off (reward floor, or [`rollout_cap`] steps).
     pub fn greedy_path(&self, env: &mut GridEnv) -> Vec<Cell> {
         env.reset(None);
-        let limit = 2 * env.grid().cols() * env.grid().rows();
+        // A goal that cannot be reached has no A* moves: the walk is then cut at the cells'
+        // count times the factor.
+        let cells = env.grid().cols() * env.grid().rows();
+        let shortest = env.goal_distance(env.start()).map_or(cells, |m| m as usize);
+        let limit = rollout_cap(shortest);
         self.greedy_from_here(env, limit)
     }
 

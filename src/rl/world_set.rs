@@ -2,7 +2,7 @@
 //! draws one world of the set (and, for a share of episodes, a random start and goal on it)
 //! from a seeded stream; the learner is the same one every planner uses. Scoring rolls the
 //! greedy policy out on each task from its own start: a success reaches the goal within
-//! [`SUCCESS_FACTOR`] times the A* length.
+//! [`SUCCESS_FACTOR`] times the A* length (the one rollout rule, [`super::policy::rollout_cap`]).
 
 use std::ops::ControlFlow;
 use std::sync::Arc;
@@ -12,14 +12,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use super::policy::SUCCESS_FACTOR;
 use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
 use crate::env::{GridEnv, random_endpoints};
 use crate::error::SettingError;
 use crate::grid::{Cell, Task};
-
-/// A greedy rollout succeeds when it reaches the goal within this many times the A* moves
-/// (steps into walls count): a policy that loops never gets there.
-pub const SUCCESS_FACTOR: usize = 4;
 
 /// How each training episode is drawn from the set.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -138,11 +135,10 @@ impl TaskScore {
     }
 }
 
-/// The greedy rollout of `policy` on `task` from its start, at most
-/// [`SUCCESS_FACTOR`] x A* steps: the cells visited.
+/// The greedy rollout of `policy` on `task` from its start, cut by
+/// [`rollout_cap`](super::policy::rollout_cap): the cells visited.
 pub fn greedy_rollout(policy: &Policy, task: &Task) -> Vec<Cell> {
-    let cap = (SUCCESS_FACTOR * task.shortest_moves()) as u32;
-    let mut env = GridEnv::for_task(task, policy.config().reward).with_max_steps(cap);
+    let mut env = GridEnv::for_task(task, policy.config().reward);
     policy.greedy_path(&mut env)
 }
 
@@ -197,7 +193,7 @@ mod tests {
         let options = GenOptions {
             size: (10.0, 10.0),
             cells: (10, 10),
-            density: None,
+            ..GenOptions::default()
         };
         seeds
             .map(|s| Task::new(&generate(kind, s, &options).unwrap().world).unwrap())

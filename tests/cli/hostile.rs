@@ -576,13 +576,13 @@ fn messages_name_the_setting_the_file_and_the_range() {
 
 #[test]
 fn a_long_detour_is_said_plainly_and_driven_to_its_end() {
-    // The shipped generalist's greedy path on this held-out rooms world is 685 moves against
-    // A*'s 41: longer than the old fixed 600 s of simulated time allowed to drive.
+    // The shipped generalist's greedy path on this held-out rooms world is 240 moves against
+    // A*'s 60, the longest a greedy rollout may take (4 x A*): 243 m to drive, over 380 s.
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("r.rrd");
     let out = rover_sim(&[
         "--world",
-        "gen:rooms:1000608",
+        "gen:rooms:1000028",
         "--pretrained",
         "--save",
         s(&rrd),
@@ -590,7 +590,7 @@ fn a_long_detour_is_said_plainly_and_driven_to_its_end() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = super::stdout(&out);
     assert!(
-        text.contains("by a detour of 16.7x the A* length"),
+        text.contains("by a detour of 4.0x the A* length"),
         "{text}"
     );
     assert!(text.contains("drive      reached"), "{text}");
