@@ -1,5 +1,6 @@
 //! Headless physics execution: driving `complex.ron`'s A* path end to end (world build,
-//! every rapier step, controller and bookkeeping), one bare physics step, one lidar scan, and
+//! every rapier step, controller and bookkeeping), the same on `meadow.ron`'s terrain (the
+//! ground looked up under both wheels every step), one bare physics step, one lidar scan, and
 //! `complex-dynamic.ron` driven blind (movers, no lidar) and closed-loop (movers, lidar,
 //! repairs). Prints each drive's simulated seconds so the time per iteration reads as a
 //! speed-up over real time.
@@ -15,15 +16,21 @@ use rover_sim::sim::{
 };
 use rover_sim::world::World;
 
-fn complex_path() -> (World, Waypoints) {
-    let world = World::resolve("complex.ron").expect("bundled world");
+/// A bundled world and the waypoints of its A* path (the fastest on terrain).
+fn world_path(name: &str) -> (World, Waypoints) {
+    let world = World::resolve(name).expect("bundled world");
     let task = Task::new(&world).expect("validated world has a path");
-    let waypoints = Waypoints::for_world(&world, &task.grid, &task.shortest);
+    let waypoints = Waypoints::for_world(&world, &task.grid, task.optimum());
     (world, waypoints)
 }
 
-fn drive_complex(c: &mut Criterion) {
-    let (world, waypoints) = complex_path();
+fn complex_path() -> (World, Waypoints) {
+    world_path("complex.ron")
+}
+
+/// Drives `name`'s A* path end to end, printing its speed-up over real time.
+fn drive_world(c: &mut Criterion, name: &str, bench: &str) {
+    let (world, waypoints) = world_path(name);
     let controller = WaypointController::default();
     let options = ExecuteOptions::default();
     let probe = execute(&world, &waypoints, &controller, &options);
@@ -36,15 +43,24 @@ fn drive_complex(c: &mut Criterion) {
     }
     let wall = clock.elapsed().as_secs_f64() / runs as f64;
     eprintln!(
-        "physics/drive_complex: {} ({} steps), {sim:.2} s simulated in {:.2} ms wall = {:.0}x real time",
+        "{bench}: {} ({} steps), {sim:.2} s simulated in {:.2} ms wall = {:.0}x real time",
         probe.outcome.as_str(),
         probe.samples.len() - 1,
         wall * 1e3,
         sim / wall
     );
-    c.bench_function("physics/drive_complex", |b| {
+    c.bench_function(bench, |b| {
         b.iter(|| black_box(execute(&world, &waypoints, &controller, &options)))
     });
+}
+
+fn drive_complex(c: &mut Criterion) {
+    drive_world(c, "complex.ron", "physics/drive_complex");
+}
+
+/// The same on terrain: every step looks up the ground under both wheels.
+fn drive_meadow(c: &mut Criterion) {
+    drive_world(c, "meadow.ron", "physics/drive_meadow");
 }
 
 fn physics_step(c: &mut Criterion) {
@@ -114,6 +130,7 @@ fn drive_complex_dynamic(c: &mut Criterion) {
 criterion_group!(
     benches,
     drive_complex,
+    drive_meadow,
     physics_step,
     lidar_scan,
     drive_complex_dynamic

@@ -3,7 +3,8 @@
 # which `rover-sim --pretrained` drives without training. Re-runnable: every run trains from
 # scratch and replaces the files (do it again whenever the learner's defaults change).
 #
-# Per world, seeds are tried in order until one gives the optimal (A*-length) path; failing
+# Per world, seeds are tried in order until one gives the optimal path (the A* length, or on
+# terrain the cost-aware A* time: `train` then learns from the `time` reward); failing
 # that, the first seed whose path reaches the goal is kept; a world where none reaches the
 # goal keeps its old file and makes the script exit 1.
 #
@@ -16,7 +17,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-WORLDS=${WORLDS:-"tiny simple complex orchard quarry crossing corridor farmyard complex-dynamic"}
+WORLDS=${WORLDS:-"tiny simple complex orchard quarry crossing corridor farmyard complex-dynamic meadow sand-quarry"}
 SEEDS=${SEEDS:-"1 2 3"}
 ALGO=${ALGO:-iddqn}
 if [ -z "${ROVER_SIM:-}" ]; then

@@ -102,6 +102,44 @@ pub enum WorldProblem {
         /// Why it is rejected.
         reason: &'static str,
     },
+    /// A quantity that may be zero but not negative is negative.
+    #[error("{field} must be zero or more, got {value}")]
+    Negative {
+        /// Which field.
+        field: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// A terrain zone whose outline is not a valid Box, Circle or convex Polygon.
+    #[error("terrain[{index}] (its shape): {reason}")]
+    BadZone {
+        /// Index in `terrain`.
+        index: usize,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// A terrain zone that reaches outside the arena.
+    #[error("terrain[{index}] reaches outside the {width} x {height} m arena (its shape spans x {} to {}, y {} to {})", min.0, max.0, min.1, max.1)]
+    ZoneOutsideArena {
+        /// Index in `terrain`.
+        index: usize,
+        /// Lower-left corner of its bounding box, m.
+        min: (f32, f32),
+        /// Upper-right corner of its bounding box, m.
+        max: (f32, f32),
+        /// Arena width.
+        width: f32,
+        /// Arena height.
+        height: f32,
+    },
+    /// More terrain zones than the limit.
+    #[error("{count} terrain zones, more than the limit of {limit}")]
+    TooManyZones {
+        /// How many the file has.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// No 4-connected path joins the start cell to the goal cell.
     #[error("goal unreachable: no path of free cells joins start [{}, {}] to goal [{}, {}]", start.0, start.1, goal.0, goal.1)]
     Unreachable {

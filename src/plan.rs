@@ -17,12 +17,13 @@ use crate::sim::{
 };
 use crate::world::World;
 
-/// The cell path of a saved policy, or of A* when there is none, with the seconds it took.
+/// The cell path of a saved policy, or of A* when there is none (the fastest on terrain), with
+/// the seconds it took.
 pub fn plan_path(task: &Task, policy: Option<&Policy>) -> (GreedyPath, f64) {
     let clock = Instant::now();
     let path = match policy {
         Some(policy) => policy.greedy_on(task),
-        None => GreedyPath::judged(task, task.shortest.clone()),
+        None => GreedyPath::judged(task, task.optimum().to_vec()),
     };
     (path, clock.elapsed().as_secs_f64())
 }
@@ -108,6 +109,7 @@ impl Repair for PolicyRepair<'_> {
             goal,
             shortest,
             movers_of: None,
+            terrain: None,
         };
         let path = self.policy.greedy_on(&task);
         path.reached_goal

@@ -23,6 +23,9 @@ pub struct Report {
     pub obstacle_ratio: f64,
     /// A* shortest path length in moves.
     pub shortest_path: usize,
+    /// The ground's view of the task, when the world has terrain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainSummary>,
     /// The planner's training and path, when one ran.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planner: Option<PlannerReport>,
@@ -32,6 +35,29 @@ pub struct Report {
     /// The .rrd file written, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rrd: Option<String>,
+}
+
+/// The two A* paths of a world with terrain: the fewest moves and the fastest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TerrainSummary {
+    /// Seconds the fewest-moves A* path takes on the ground (from the cell costs).
+    pub shortest_path_seconds: f64,
+    /// Moves of the cost-aware A* path.
+    pub fastest_path: usize,
+    /// Its seconds: the optimum on terrain.
+    pub fastest_path_seconds: f64,
+}
+
+impl TerrainSummary {
+    /// The summary of `task`'s terrain (`None`: it has none).
+    pub fn of(task: &Task) -> Option<TerrainSummary> {
+        let plan = task.terrain.as_ref()?;
+        Some(TerrainSummary {
+            shortest_path_seconds: task.path_seconds(&task.shortest)?,
+            fastest_path: plan.fastest.len() - 1,
+            fastest_path_seconds: plan.seconds,
+        })
+    }
 }
 
 /// What training a planner produced (docs/metrics.md, docs/report.md).
@@ -55,8 +81,11 @@ pub struct PlannerReport {
     pub path_length: usize,
     /// Whether the greedy path reaches the goal.
     pub reached_goal: bool,
-    /// Reached the goal in exactly the A* length.
+    /// Reached the goal in exactly the A* length (on terrain: as fast as the cost-aware A*).
     pub optimal: bool,
+    /// Seconds `path` takes on the world's ground, from the cell costs (terrain only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path_seconds: Option<f64>,
     /// Wall time of training in seconds.
     pub train_seconds: f64,
     /// The full learner configuration.
@@ -154,6 +183,7 @@ impl Report {
             blocked: task.grid.blocked_count(),
             obstacle_ratio: task.grid.obstacle_ratio(),
             shortest_path: task.shortest_moves(),
+            terrain: TerrainSummary::of(task),
             planner: None,
             execution: None,
             rrd: None,
@@ -184,6 +214,7 @@ impl PlannerReport {
             path: path.cells.clone(),
             reached_goal: path.reached_goal,
             optimal: path.optimal,
+            path_seconds: path.seconds,
             train_seconds,
             config,
             task_digest: None,
@@ -227,15 +258,15 @@ impl PlannerReport {
         ))
     }
 
-    /// The report of the A* path (`algo` = `astar`, no hyperparameters).
-    pub fn astar(task: &Task, plan_seconds: f64) -> PlannerReport {
-        let path = GreedyPath::judged(task, task.shortest.clone());
+    /// The report of an A* path (`algo`: `astar` for the task's optimum, `astar-moves` for the
+    /// fewest moves on terrain; no hyperparameters).
+    pub fn astar(algo: &str, path: &GreedyPath, plan_seconds: f64) -> PlannerReport {
         PlannerReport::new(
-            "astar",
+            algo,
             0,
             0,
             Convergence::default(),
-            &path,
+            path,
             plan_seconds,
             serde_json::json!({}),
         )

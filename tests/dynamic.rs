@@ -5,21 +5,16 @@
 use rover_sim::grid::Task;
 use rover_sim::plan::{DriveSettings, drive_with};
 use rover_sim::sim::{Lidar, Physics, PhysicsConfig};
-use rover_sim::world::{
-    Behaviour, Cycle, GridSize, LidarSpec, Mover, MoverShape, Obstacle, RoverSpec, World,
-};
+use rover_sim::world::{Behaviour, Cycle, LidarSpec, Mover, MoverShape, Obstacle, World};
+
+mod common;
+use common::open_world;
 
 fn field(obstacles: Vec<Obstacle>, movers: Vec<Mover>) -> World {
     World {
-        name: "field".into(),
-        size: (12.0, 7.0),
-        grid: GridSize { cols: 12, rows: 7 },
-        start: (1.5, 3.5),
-        goal: (10.5, 3.5),
-        start_heading: 0.0,
-        rover: RoverSpec::default(),
         obstacles,
         movers,
+        ..open_world("field", (12.0, 7.0), (12, 7), (1.5, 3.5), (10.5, 3.5))
     }
 }
 

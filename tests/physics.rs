@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{assert_refused, rover_sim, stderr, stdout};
+use common::{assert_refused, open_world, rover_sim, stderr, stdout};
 
 use rapier2d::prelude::Vector;
 use rover_sim::grid::Task;
@@ -15,22 +15,15 @@ use rover_sim::sim::{
     ExecuteOptions, Outcome, Physics, PhysicsConfig, Trajectory, WaypointController, Waypoints,
     WheelCommand, execute,
 };
-use rover_sim::world::{GridSize, Obstacle, World};
+use rover_sim::world::{Obstacle, World};
 
 /// Largest cross-track error allowed on an A* path, m (the target).
 const MAX_CROSS_TRACK: f64 = 0.10;
 
 fn open_field(obstacles: Vec<Obstacle>) -> World {
     World {
-        name: "open".into(),
-        size: (20.0, 10.0),
-        grid: GridSize { cols: 20, rows: 10 },
-        start: (2.5, 5.5),
-        goal: (17.5, 5.5),
-        start_heading: 0.0,
-        rover: Default::default(),
         obstacles,
-        movers: vec![],
+        ..open_world("open", (20.0, 10.0), (20, 10), (2.5, 5.5), (17.5, 5.5))
     }
 }
 

@@ -24,7 +24,8 @@ _DOC_OPTIONS = """
             ``{"kind": "egocentric", "k": 9, "movers": True}``. Only the egocentric
             encodings fit a set of worlds of different sizes.
         reward: the reward preset: ``"steps"`` (default: -0.05 a move, -0.75 into a wall,
-            +1 at the goal), ``"shortest"`` or ``"paper"``.
+            +1 at the goal), ``"shortest"``, ``"paper"`` or ``"time"`` (on a world with
+            terrain each move weighted by the seconds it takes; ``"steps"`` elsewhere).
         random_endpoints: share of episodes that start and end at random free cells joined
             by a path, instead of the world's own start and goal.
         max_steps: truncate after this many steps (default: 4 x the episode's A* moves + 20).

@@ -54,7 +54,7 @@ pub fn parse_reward(text: &str) -> PyResult<RewardPreset> {
     serde_json::from_str(&format!("\"{text}\"")).map_err(|_| {
         option_err(
             "reward",
-            format!("`{text}` is not a reward preset (paper, shortest, steps)"),
+            format!("`{text}` is not a reward preset (paper, shortest, steps, time)"),
         )
     })
 }

@@ -46,6 +46,23 @@ def test_the_astar_path_returns_what_the_cli_reports(cli, world):
         assert total == pytest.approx(report["astar_return"][reward], abs=1e-5)
 
 
+def test_on_terrain_the_time_reward_charges_each_move_its_seconds(cli):
+    report = astar_path(cli, "meadow.ron")
+    costs = report["cell_costs"]["seconds_per_metre"]
+    quickest = min(c for row in costs for c in row if c is not None)
+    env = rover_sim.GridEnv("meadow", reward="time")
+    env.reset(seed=0)
+    path = report["fastest_path"]
+    for (c0, r0), (c1, r1) in zip(path, path[1:-1]):
+        _, r, _, _, info = env.step(MOVES[(c1 - c0, r1 - r0)])
+        assert r == pytest.approx(-0.05 * costs[r1][c1] / quickest, rel=1e-5)
+    assert report["terrain"]["fastest_path"] == len(path) - 1
+    # The same world under `steps` charges every move alike.
+    steps = rover_sim.GridEnv("meadow", reward="steps")
+    steps.reset(seed=0)
+    assert steps.step(0)[1] == pytest.approx(-0.05)
+
+
 def rollout(env, seed, steps=300):
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed)

@@ -81,7 +81,12 @@ pub struct GenArgs {
     /// dense, share of the cells covered, 0.04 and 0.3).
     #[arg(long, allow_negative_numbers = true)]
     pub density: Option<f32>,
-    /// The world's name (default gen-KIND-SEED): one plain path component, as it names run
+    /// Lay terrain over the world: grass with a sandy band, mud patches, sometimes a pond and
+    /// one or two gravel tracks (docs/world-format.md); the obstacles, start and goal are those
+    /// of the same seed without it.
+    #[arg(long)]
+    pub terrain: bool,
+    /// The world's name (default gen-KIND-SEED, or gen-KIND-SEED-terrain): one plain path component, as it names run
     /// folders.
     #[arg(long, value_name = "NAME")]
     pub name: Option<String>,
@@ -118,9 +123,10 @@ pub struct LearnerArgs {
     /// once its greedy path has settled, unless `--set stop_when_stable=0`.
     #[arg(long)]
     pub episodes: Option<usize>,
-    /// Reward preset the agent learns from: `steps`, `shortest` or `paper`. Default `steps` for
-    /// the one-hot input, `shortest` for inputs that show the visited cells (`--set encoding=`;
-    /// they also start every episode at the start): each measured best for its input.
+    /// Reward preset the agent learns from: `steps`, `shortest`, `paper` or `time`. Default
+    /// `steps` for the one-hot input (`time` on a world with terrain, for `train` and the main
+    /// job), `shortest` for inputs that show the visited cells (`--set encoding=`; they also
+    /// start every episode at the start): each measured best for its input.
     #[arg(long, value_enum)]
     pub reward: Option<RewardPreset>,
     /// Override any learner hyperparameter, as KEY=JSON (repeatable), e.g.
@@ -327,7 +333,9 @@ pub struct GridArgs {
     /// (e.g. `complex.ron`) is a bundled world (`rover-sim worlds`).
     #[arg(long, default_value = "complex.ron")]
     pub world: String,
-    /// Print one JSON object (world, cols, rows, blocked, obstacle_ratio, shortest_path) instead of the map.
+    /// Print one JSON object (world, cols, rows, blocked, obstacle_ratio, shortest_path; on
+    /// terrain also the fastest path and every cell's seconds per metre and ground) instead of
+    /// the map.
     #[arg(long)]
     pub json: bool,
 }
@@ -378,8 +386,10 @@ pub struct DriveArgs {
 /// The planners `drive` can take a path from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum DrivePlanner {
-    /// The A* shortest path on the occupancy grid.
+    /// The A* path on the occupancy grid: the fastest on terrain, else the shortest.
     Astar,
+    /// The fewest-moves A* path, whatever the ground (the same as `astar` without terrain).
+    AstarMoves,
     /// The greedy path of the policy given by `--policy`.
     Policy,
 }

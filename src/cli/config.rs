@@ -22,6 +22,15 @@ impl LearnerArgs {
         self.config_from(algo.config())
     }
 
+    /// [`LearnerArgs::config`] fitted to `task` ([`LearnerConfig::for_task`], and on terrain
+    /// [`LearnerConfig::for_terrain`] for what these flags leave open).
+    pub fn config_for(&self, algo: Algo, task: &Task) -> Result<LearnerConfig> {
+        Ok(self
+            .config(algo)?
+            .for_task(task)
+            .for_terrain(task, self.flags().terrain_given()))
+    }
+
     /// The validated config of a planner trained on a set of worlds
     /// ([`LearnerConfig::for_world_set`]), with these flags applied.
     pub fn set_config(&self, algo: Algo) -> Result<LearnerConfig> {
@@ -53,9 +62,7 @@ impl LearnerArgs {
 
     /// Whether `--set` gives `key`.
     fn given(&self, key: &str) -> bool {
-        self.overrides
-            .iter()
-            .any(|item| item.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+        self.flags().given(key)
     }
 
     fn config_from(&self, base: LearnerConfig) -> Result<LearnerConfig> {
@@ -194,6 +201,8 @@ pub struct DriveJob {
     pub task: Task,
     /// The policy to drive, if not A*.
     pub policy: Option<Policy>,
+    /// Drive the fewest-moves A* path (`--planner astar-moves`), not the fastest.
+    pub fewest_moves: bool,
     /// Smoothing, closed loop, seed and the navigator's settings.
     pub settings: DriveSettings,
     /// The .rrd file to save, if any.
@@ -213,10 +222,10 @@ impl DriveJob {
         let policy = match (args.planner, &args.policy) {
             (None | Some(DrivePlanner::Policy), Some(path)) => Some(load_policy(path, &task)?),
             (Some(DrivePlanner::Policy), None) => bail!("--planner policy needs --policy FILE"),
-            (Some(DrivePlanner::Astar), Some(_)) => {
-                bail!("--policy FILE drives a policy's path; it cannot go with --planner astar")
+            (Some(DrivePlanner::Astar | DrivePlanner::AstarMoves), Some(_)) => {
+                bail!("--policy FILE drives a policy's path; it cannot go with an A* --planner")
             }
-            (None | Some(DrivePlanner::Astar), None) => None,
+            (None | Some(DrivePlanner::Astar | DrivePlanner::AstarMoves), None) => None,
         };
         if !args.nav.is_empty() && world.movers.is_empty() {
             bail!(
@@ -235,6 +244,7 @@ impl DriveJob {
             world,
             task,
             policy,
+            fewest_moves: args.planner == Some(DrivePlanner::AstarMoves),
             settings,
             save: args.save.clone(),
         })
@@ -290,7 +300,7 @@ impl MainJob {
                     {
                         bail!("--algo lists {} twice", algo.name());
                     }
-                    configs.push(args.learner.config(*algo)?.for_task(&task));
+                    configs.push(args.learner.config_for(*algo, &task)?);
                 }
                 PlannerSource::Train(configs)
             }

@@ -3,7 +3,9 @@
 //! trained with them (a collision with one ends the episode). A step is a few array look-ups
 //! and never allocates (with movers: once their cells for that move are computed).
 
-use crate::grid::{Cell, OccupancyGrid, Task};
+use std::sync::Arc;
+
+use crate::grid::{Cell, CellCosts, OccupancyGrid, Task};
 use crate::sim::{GridMovers, MoverDraw};
 
 use super::actions::{Action, MoveEvent, Step};
@@ -35,6 +37,8 @@ pub struct GridEnv {
     goal_distance: Vec<u32>,
     /// The world's movers, when the task is trained with them.
     movers: Option<GridMovers>,
+    /// Under the `time` reward on terrain: the cell costs that weigh each move's reward.
+    move_costs: Option<Arc<CellCosts>>,
 }
 
 /// `last_moves` entry for "no move yet".
@@ -57,6 +61,7 @@ impl GridEnv {
             last_moves: [NO_MOVE; 2],
             goal_distance: Vec::new(),
             movers: None,
+            move_costs: None,
             grid,
             start,
             goal,
@@ -106,9 +111,14 @@ impl GridEnv {
             .map(|m| (m != NO_MOVE).then(|| Action::from_index(m as usize)))
     }
 
-    /// The environment of a task: its grid, start and goal.
+    /// The environment of a task: its grid, start and goal (and under the `time` reward,
+    /// its terrain's cell costs).
     pub fn for_task(task: &Task, preset: RewardPreset) -> GridEnv {
-        GridEnv::new(task.grid.clone(), task.start, task.goal, preset)
+        let mut env = GridEnv::new(task.grid.clone(), task.start, task.goal, preset);
+        if preset == RewardPreset::Time {
+            env.move_costs = task.terrain.as_ref().map(|t| t.costs.clone());
+        }
+        env
     }
 
     /// Adds the task's movers (none when its world has none), as `draw` chooses them: each
@@ -263,9 +273,14 @@ impl GridEnv {
                 next = self.agent;
             }
         }
+        let from = self.agent;
         self.agent = next;
         self.mark_visit(self.grid.index(next));
-        let reward = self.rewards.reward(event);
+        let mut reward = self.rewards.reward(event);
+        if let (Some(costs), MoveEvent::Fresh | MoveEvent::Revisit) = (&self.move_costs, event) {
+            let seconds = costs.move_seconds(from, next, self.grid.index(next));
+            reward *= seconds / costs.quickest_move_seconds();
+        }
         self.total_reward += reward;
         self.steps += 1;
         self.last_moves = [action as u8, self.last_moves[0]];
@@ -349,6 +364,16 @@ impl GridEnv {
     /// Steps taken in the current episode.
     pub fn steps(&self) -> u32 {
         self.steps
+    }
+
+    /// What walking a cell path (from the agent's start, 4-neighbour steps) costs under this
+    /// environment's reward: its moves, or on terrain under `time` its seconds on the cell
+    /// costs.
+    pub fn path_cost(&self, path: &[Cell]) -> f64 {
+        match &self.move_costs {
+            Some(costs) => costs.path_seconds(&self.grid, path),
+            None => path.len().saturating_sub(1) as f64,
+        }
     }
 
     /// The reward floor below which an episode is cut off.

@@ -48,6 +48,11 @@ pub enum RewardPreset {
     /// path is optimal, and the reward depends only on the cell and the move, so a one-hot
     /// input sees all it needs (a revisit penalty depends on the episode's history).
     Steps,
+    /// The time a move takes: on a world with terrain each move costs -0.05 per quickest
+    /// move's time it takes to cross the cell entered (the seconds over those of the fastest
+    /// cell); -0.75 blocked or off-grid, +1.0 goal. The fastest path is then optimal; without
+    /// terrain it is `steps`.
+    Time,
 }
 
 impl RewardPreset {
@@ -68,7 +73,7 @@ impl RewardPreset {
                 off_grid: -0.75,
                 goal: 1.0,
             },
-            RewardPreset::Steps => RewardTable {
+            RewardPreset::Steps | RewardPreset::Time => RewardTable {
                 fresh: -0.05,
                 revisit: -0.05,
                 blocked: -0.75,
@@ -84,6 +89,7 @@ impl RewardPreset {
             RewardPreset::Paper => "paper",
             RewardPreset::Shortest => "shortest",
             RewardPreset::Steps => "steps",
+            RewardPreset::Time => "time",
         }
     }
 }

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::Shard;
 use crate::grid::{Cell, Task};
 use crate::report::{ExecutionReport, Report};
+use crate::rl::TerrainGiven;
 use crate::rundir::RunDir;
 use crate::world::World;
 
@@ -53,6 +54,23 @@ pub struct LearnerFlags {
     pub reward: Option<String>,
     /// Every `--set KEY=JSON`, in order.
     pub set: Vec<String>,
+}
+
+impl LearnerFlags {
+    /// Whether a `--set KEY=...` sets `key`.
+    pub fn given(&self, key: &str) -> bool {
+        self.set
+            .iter()
+            .any(|kv| kv.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+    }
+
+    /// Which of the settings fitted to terrain these flags give.
+    pub fn terrain_given(&self) -> TerrainGiven {
+        TerrainGiven {
+            reward: self.reward.is_some() || self.given("reward"),
+            stop_when_stable: self.given("stop_when_stable"),
+        }
+    }
 }
 
 /// A world as the figures need it: its grid, start, goal and blocked cells.

@@ -184,14 +184,7 @@ impl Sweep {
             options.jobs,
             options.out.display()
         );
-        let episodes: usize = keys
-            .iter()
-            .map(|k| {
-                self.configs[k.algo]
-                    .for_task(&self.worlds[k.world].1)
-                    .episodes
-            })
-            .sum();
+        let episodes: usize = keys.iter().map(|k| self.config_of(*k).episodes).sum();
         let bar = &options.progress;
         bar.set_length(episodes as u64);
         bar.set_message(format!("0/{} runs", keys.len()));
@@ -259,6 +252,15 @@ impl Sweep {
 
     /// One run: train, summarise, write its folder (and its recording with `--rrd`); or,
     /// with `--resume`, the finished run already in its folder (then `true`). `None` when
+    /// The config of one run: its planner's, fitted to its world's task (and terrain, for
+    /// what the sweep's flags leave open).
+    fn config_of(&self, key: RunKey) -> LearnerConfig {
+        let task = &self.worlds[key.world].1;
+        self.configs[key.algo]
+            .for_task(task)
+            .for_terrain(task, self.header.flags.terrain_given())
+    }
+
     /// Ctrl-C (`stop`) cut the training short: nothing of that run is written.
     fn run_one(
         &self,
@@ -268,7 +270,7 @@ impl Sweep {
         stop: &Arc<AtomicBool>,
     ) -> Result<Option<(Report, bool)>> {
         let (world, task) = &self.worlds[key.world];
-        let config = &self.configs[key.algo].for_task(task);
+        let config = &self.config_of(key);
         let dir = RunDir::under(&options.out, &world.name, &config.algo, key.seed)?;
         if options.resume
             && let Some(report) = finished_run(&dir, world, task, config, key.seed, options.rrd)

@@ -12,6 +12,7 @@ pub use names::{
 
 mod courses;
 mod frame;
+mod terrain;
 
 use frame::{Ends, Region};
 mod layouts;
@@ -28,6 +29,8 @@ use crate::world::{GridSize, Obstacle, RoverSpec, World};
 
 /// Seeds from here on are the held-out test range: train below it, report on it.
 pub const TEST_SEEDS_FROM: u64 = 1_000_000;
+/// Mixed into a world's stream seed for its terrain's draws.
+const TERRAIN_STREAM: u64 = 0x7E44_A1B0_5EED_0001;
 /// Layouts drawn per world before a generator gives up on a seed (a drawn layout whose grid
 /// is not solvable, or has no start and goal far enough apart, is drawn again).
 const ATTEMPTS: u64 = 64;
@@ -141,6 +144,9 @@ pub struct GenOptions {
     /// walls, fences or rings drawn (1); corridor: share of the links beside it left closed
     /// (0.9); open and dense: share of the cells covered (0.04, 0.3).
     pub density: Option<f32>,
+    /// Lay terrain over the world (grass, a sandy band, mud patches, maybe a pond, gravel
+    /// tracks); the obstacles, start and goal stay those of the same seed without it.
+    pub terrain: bool,
 }
 
 impl Default for GenOptions {
@@ -149,6 +155,7 @@ impl Default for GenOptions {
             size: (30.0, 30.0),
             cells: (30, 30),
             density: None,
+            terrain: false,
         }
     }
 }
@@ -233,6 +240,8 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
             rover: RoverSpec::default(),
             obstacles: obstacles.into_iter().map(round_obstacle).collect(),
             movers: Vec::new(),
+            ground: None,
+            terrain: Vec::new(),
         };
         let grid = OccupancyGrid::from_world(&world);
         let Some((start, goal)) = pick_endpoints(&grid, layout.ends(), min_moves, &mut rng) else {
@@ -243,6 +252,15 @@ pub fn generate(kind: GenKind, seed: u64, options: &GenOptions) -> Result<Genera
         world.start_heading = round3(rng.random_range(-3.0..3.0f32));
         if world.validate().is_err() {
             continue;
+        }
+        if Task::new(&world).is_err() {
+            continue;
+        }
+        if options.terrain {
+            // A stream of its own, so the layout's draws are those of the world without it.
+            let stream = stream_seed(kind, seed, attempt) ^ TERRAIN_STREAM;
+            terrain::grow_terrain(&mut world, &mut ChaCha8Rng::seed_from_u64(stream));
+            world.name.push_str("-terrain");
         }
         if let Ok(task) = Task::new(&world) {
             return Ok(Generated {
@@ -351,7 +369,11 @@ pub fn to_ron(generated: &Generated, kind: GenKind, seed: u64, options: &GenOpti
     let mut flags = options
         .density
         .map_or(String::new(), |d| format!(" --density {d}"));
-    if world.name != format!("gen-{}-{seed}", kind.name()) {
+    let suffix = if options.terrain { "-terrain" } else { "" };
+    if options.terrain {
+        flags.push_str(" --terrain");
+    }
+    if world.name != format!("gen-{}-{seed}{suffix}", kind.name()) {
         flags.push_str(&format!(" --name {}", world.name));
     }
     let mut text = format!(
@@ -377,7 +399,18 @@ pub fn to_ron(generated: &Generated, kind: GenKind, seed: u64, options: &GenOpti
     for obstacle in &world.obstacles {
         text.push_str(&format!("        {},\n", inline_ron(obstacle)));
     }
-    text.push_str("    ],\n)\n");
+    text.push_str("    ],\n");
+    if let Some(ground) = &world.ground {
+        text.push_str(&format!(
+            "    ground: {},\n    terrain: [\n",
+            inline_ron(ground)
+        ));
+        for zone in &world.terrain {
+            text.push_str(&format!("        {},\n", inline_ron(zone)));
+        }
+        text.push_str("    ],\n");
+    }
+    text.push_str(")\n");
     text
 }
 
@@ -596,7 +629,7 @@ mod tests {
             let options = GenOptions {
                 size,
                 cells,
-                density: None,
+                ..GenOptions::default()
             };
             for kind in GenKind::ALL {
                 let g = generate(kind, 5, &options).unwrap();

@@ -1,11 +1,14 @@
 //! A* on the 4-connected grid with unit move costs and the Manhattan heuristic (admissible and
 //! consistent there), so the path it returns is a shortest one: the optimum planners are judged by;
-//! and the breadth-first distance field from one cell (generators, guided inputs).
+//! and the breadth-first distance field from one cell (generators, guided inputs); and the
+//! cost-aware A* of a world with terrain, whose path is a fastest one (each move costs the
+//! seconds to cross the cell entered; the heuristic, the Manhattan metres at the fastest
+//! ground's speed, is admissible and consistent).
 
-use std::cmp::Reverse;
+use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
-use super::{Cell, OccupancyGrid};
+use super::{Cell, CellCosts, OccupancyGrid};
 
 /// The shortest 4-connected path of free cells from `start` to `goal`, both included,
 /// or `None` when the goal cannot be reached. Its length in moves is `len() - 1`.
@@ -27,14 +30,7 @@ pub fn shortest_path(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<Ve
     while let Some((_, g, Reverse(i))) = open.pop() {
         let cell = grid.cell_of_index(i);
         if cell == goal {
-            let mut path = vec![goal];
-            let mut at = i;
-            while came_from[at] != usize::MAX {
-                at = came_from[at];
-                path.push(grid.cell_of_index(at));
-            }
-            path.reverse();
-            return Some(path);
+            return Some(walk_back(grid, &came_from, i));
         }
         if g > cost[i] {
             continue;
@@ -49,6 +45,84 @@ pub fn shortest_path(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<Ve
         }
     }
     None
+}
+
+/// A non-negative time in seconds, ordered for the open list.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Seconds(f64);
+
+impl Eq for Seconds {}
+
+impl PartialOrd for Seconds {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Seconds {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// The fastest 4-connected path of free cells from `start` to `goal` under `costs`, both
+/// included, or `None` when the goal cannot be reached. Among equally fast paths it prefers
+/// the one A* reaches deeper first (ties broken by cell index, so results are stable).
+pub fn fastest_path(
+    grid: &OccupancyGrid,
+    costs: &CellCosts,
+    start: Cell,
+    goal: Cell,
+) -> Option<Vec<Cell>> {
+    if grid.is_blocked(start) || grid.is_blocked(goal) {
+        return None;
+    }
+    let n = grid.cols() * grid.rows();
+    let mut cost = vec![f64::INFINITY; n];
+    let mut came_from = vec![usize::MAX; n];
+    let mut open = BinaryHeap::new();
+    let h = |c: Cell| f64::from(costs.lower_bound(c, goal));
+    cost[grid.index(start)] = 0.0;
+    open.push((
+        Reverse(Seconds(h(start))),
+        Seconds(0.0),
+        Reverse(grid.index(start)),
+    ));
+    while let Some((_, Seconds(g), Reverse(i))) = open.pop() {
+        let cell = grid.cell_of_index(i);
+        if cell == goal {
+            return Some(walk_back(grid, &came_from, i));
+        }
+        if g > cost[i] {
+            continue;
+        }
+        for next in grid.free_neighbours(cell) {
+            let j = grid.index(next);
+            let through = g + f64::from(costs.move_seconds(cell, next, j));
+            if through < cost[j] {
+                cost[j] = through;
+                came_from[j] = i;
+                open.push((
+                    Reverse(Seconds(through + h(next))),
+                    Seconds(through),
+                    Reverse(j),
+                ));
+            }
+        }
+    }
+    None
+}
+
+/// The path that ends at row-major index `end`, following `came_from` back to its start.
+fn walk_back(grid: &OccupancyGrid, came_from: &[usize], end: usize) -> Vec<Cell> {
+    let mut path = vec![grid.cell_of_index(end)];
+    let mut at = end;
+    while came_from[at] != usize::MAX {
+        at = came_from[at];
+        path.push(grid.cell_of_index(at));
+    }
+    path.reverse();
+    path
 }
 
 /// Moves from `from` to every cell over free 4-neighbours, by breadth-first search

@@ -7,7 +7,10 @@ use rapier2d::parry::query;
 use rapier2d::parry::shape::Cuboid;
 use serde::{Deserialize, Serialize};
 
-use crate::world::World;
+use crate::world::{TerrainMap, World};
+
+/// Sample points per cell side where the ground is looked up.
+const GROUND_SAMPLES: usize = 8;
 
 /// A grid cell, `col` along x and `row` along y (row 0 at the bottom). Serialises as `[col, row]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -112,6 +115,7 @@ impl OccupancyGrid {
                 }
             }
         }
+        grid.block_impassable(&TerrainMap::new(world));
         if inflation > 0.0 {
             // The arena's walls are obstacles too: every border cell's square touches them,
             // so with g > 0 a rover at a border cell's centre would scrape the wall.
@@ -146,6 +150,40 @@ impl OccupancyGrid {
             inflation: 0.0,
             blocked,
         }
+    }
+
+    /// Blocks every cell where the rover's footprint (the cell grown by the inflation) would
+    /// touch impassable ground (water): a sample point of it on such ground. Nothing for a
+    /// world without terrain.
+    fn block_impassable(&mut self, terrain: &TerrainMap) {
+        if !terrain.is_some() {
+            return;
+        }
+        for index in 0..self.cols * self.rows {
+            let cell = self.cell_of_index(index);
+            let wet = !self.blocked[index]
+                && self.sample_points(cell, self.inflation).any(|(x, y)| {
+                    terrain
+                        .ground_at(x, y)
+                        .is_some_and(|g| g.props().is_impassable())
+                });
+            self.blocked[index] |= wet;
+        }
+    }
+
+    /// 8 x 8 points evenly over a cell grown by `grow` metres on each side, row by row from the
+    /// bottom left: where the ground under a cell is looked up.
+    pub fn sample_points(&self, cell: Cell, grow: f32) -> impl Iterator<Item = (f32, f32)> {
+        let (cx, cy) = self.cell_center(cell);
+        let (sw, sh) = (self.cell_w + 2.0 * grow, self.cell_h + 2.0 * grow);
+        let n = GROUND_SAMPLES as f32;
+        (0..GROUND_SAMPLES * GROUND_SAMPLES).map(move |k| {
+            let (i, j) = ((k % GROUND_SAMPLES) as f32, (k / GROUND_SAMPLES) as f32);
+            (
+                cx - 0.5 * sw + (i + 0.5) * sw / n,
+                cy - 0.5 * sh + (j + 0.5) * sh / n,
+            )
+        })
     }
 
     fn index_range(&self, lo: f32, hi: f32, size: f32, count: usize) -> std::ops::Range<usize> {

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use super::{Cell, OccupancyGrid, shortest_path};
+use super::{Cell, CellCosts, OccupancyGrid, fastest_path, shortest_path};
 use crate::error::WorldProblem;
 use crate::world::World;
 
@@ -22,6 +22,20 @@ pub struct Task {
     /// The world, when it has movers: what a grid environment with movers steps them from
     /// ([`crate::sim::GridMovers`]). The grid and A* above stay the static ones.
     pub movers_of: Option<Arc<World>>,
+    /// The ground's cell costs and a fastest path under them (the cost-aware A*'s), when the
+    /// world has terrain: "optimal" then means as fast as it.
+    pub terrain: Option<TerrainPlan>,
+}
+
+/// The cell costs of a world with terrain and the cost-aware A* path on them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TerrainPlan {
+    /// Seconds per metre of each cell.
+    pub costs: Arc<CellCosts>,
+    /// A fastest cell path from start to goal, both included.
+    pub fastest: Vec<Cell>,
+    /// Its seconds.
+    pub seconds: f64,
 }
 
 impl Task {
@@ -39,7 +53,23 @@ impl Task {
         let mut task = Task::on_grid(OccupancyGrid::from_world(world), world.start, world.goal)?;
         world.check_rover_start()?;
         task.movers_of = (!world.movers.is_empty()).then(|| Arc::new(world.clone()));
+        if let Some(costs) = CellCosts::of(world, &task.grid) {
+            task.set_costs(Arc::new(costs));
+        }
         Ok(task)
+    }
+
+    /// Weighs the task's moves by `costs` (of its grid): plans the fastest path.
+    pub fn set_costs(&mut self, costs: Arc<CellCosts>) {
+        // The goal is reachable (the task has a shortest path), so a fastest path exists.
+        let fastest = fastest_path(&self.grid, &costs, self.start, self.goal)
+            .unwrap_or_else(|| self.shortest.clone());
+        let seconds = costs.path_seconds(&self.grid, &fastest);
+        self.terrain = Some(TerrainPlan {
+            costs,
+            fastest,
+            seconds,
+        });
     }
 
     /// The task of going from the cell of `start` to the cell of `goal` (metres) on `grid`.
@@ -78,6 +108,7 @@ impl Task {
             goal: goal_cell,
             shortest,
             movers_of: None,
+            terrain: None,
         })
     }
 
@@ -86,7 +117,8 @@ impl Task {
         self.shortest.len() - 1
     }
 
-    /// A fingerprint of the task (grid size, every blocked cell, start and goal): 64-bit
+    /// A fingerprint of the task (grid size, every blocked cell, start and goal, the cell
+    /// costs of terrain): 64-bit
     /// FNV-1a as 16 hex digits. Two tasks with the same digest train the same way, so a run
     /// folder records it and `eval --resume` keeps a run only when it matches.
     pub fn digest(&self) -> String {
@@ -101,6 +133,12 @@ impl Task {
             eat(&cell.col.to_le_bytes());
             eat(&cell.row.to_le_bytes());
         }
+        // Terrain changes what training optimises; a task without it keeps its digest.
+        if let Some(plan) = &self.terrain {
+            for cost in plan.costs.all_seconds_per_metre() {
+                eat(&cost.to_le_bytes());
+            }
+        }
         hash.hex()
     }
 
@@ -114,9 +152,28 @@ impl Task {
         path.last() == Some(&self.goal)
     }
 
-    /// Whether a cell path from the start reaches the goal in exactly the A* length.
+    /// The path planners are judged against: the fastest one on terrain, else the
+    /// fewest-moves A* path.
+    pub fn optimum(&self) -> &[Cell] {
+        self.terrain.as_ref().map_or(&self.shortest, |t| &t.fastest)
+    }
+
+    /// The seconds a cell path from the start takes on the ground (`None` without terrain).
+    pub fn path_seconds(&self, path: &[Cell]) -> Option<f64> {
+        let plan = self.terrain.as_ref()?;
+        Some(plan.costs.path_seconds(&self.grid, path))
+    }
+
+    /// Whether a cell path from the start reaches the goal optimally: in exactly the A*
+    /// length, or on terrain as fast as the cost-aware A* path (to a part in a million).
     pub fn is_optimal(&self, path: &[Cell]) -> bool {
-        self.reaches_goal(path) && path.len() == self.shortest.len()
+        match &self.terrain {
+            None => self.reaches_goal(path) && path.len() == self.shortest.len(),
+            Some(plan) => {
+                let seconds = plan.costs.path_seconds(&self.grid, path);
+                self.reaches_goal(path) && seconds <= plan.seconds * (1.0 + 1e-6)
+            }
+        }
     }
 }
 

@@ -342,11 +342,34 @@ impl LearnerConfig {
         horizon.max(GAMMA_MIN)
     }
 
+    /// This config fitted to a task with terrain, for what the user did not set (`given`):
+    /// the `steps` reward becomes `time` (each move weighted by its seconds), so that the
+    /// planner learns the fastest path, and the whole budget runs (`stop_when_stable` 0): a
+    /// path that settles need not be the fastest. On `sand-quarry`, IDDQN seeds 1-10 planned
+    /// the fastest path in 8 of 10 runs when stopped once settled, 10 of 10 with the whole
+    /// budget (1.7 s a run; docs/results/terrain/). Unchanged without terrain.
+    pub fn for_terrain(&self, task: &Task, given: TerrainGiven) -> LearnerConfig {
+        let mut config = self.clone();
+        if task.terrain.is_none() {
+            return config;
+        }
+        if !given.reward && config.reward == RewardPreset::Steps {
+            config.reward = RewardPreset::Time;
+        }
+        if !given.stop_when_stable {
+            config.stop_when_stable = 0;
+        }
+        config
+    }
+
     /// This config with `episodes = 0` replaced by the task's [`LearnerConfig::budget`],
     /// `gamma = 0` by its [`LearnerConfig::discount`], and a step cap shorter than
-    /// [`EPISODE_STEPS_PER_MOVE`] times the path raised to it.
+    /// [`EPISODE_STEPS_PER_MOVE`] times the path raised to it; the path is the task's optimum
+    /// (the A* path, on terrain the fastest one).
     pub fn for_task(&self, task: &Task) -> LearnerConfig {
-        self.for_grid(task.grid.free_count(), task.shortest_moves())
+        // The path to learn: on terrain the fastest, which may take more moves.
+        let moves = task.optimum().len().saturating_sub(1);
+        self.for_grid(task.grid.free_count(), moves)
     }
 
     /// [`LearnerConfig::for_task`] from the task's two figures.
@@ -506,6 +529,15 @@ pub const BUDGET_PER_FREE_CELL: f64 = 0.9;
 pub const BUDGET_PER_MOVE: usize = 10;
 /// The smallest budget, in episodes.
 pub const BUDGET_MIN: usize = 300;
+
+/// Which of the settings [`LearnerConfig::for_terrain`] fits the user gave.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TerrainGiven {
+    /// The reward (`--reward`, or `--set reward=`).
+    pub reward: bool,
+    /// `--set stop_when_stable=`.
+    pub stop_when_stable: bool,
+}
 
 /// The largest values a config may give to what sizes memory, so that no input can make an
 /// allocation overflow or exhaust the machine (a 50k-transition buffer of the default

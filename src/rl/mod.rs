@@ -8,6 +8,7 @@ pub use among_movers::{
 };
 pub use config::{
     ActionMask, ConfigError, LIMITS, LearnerConfig, Limits, LossKind, ReplayKind, TargetRule,
+    TerrainGiven,
 };
 pub use learner::{EpisodeRecord, Learner, TrainOutcome};
 pub use metrics::{average_after, reward_convergence, step_convergence};

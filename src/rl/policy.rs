@@ -38,8 +38,11 @@ pub struct GreedyPath {
     pub cells: Vec<Cell>,
     /// The path ends at the goal.
     pub reached_goal: bool,
-    /// The path reaches the goal in exactly the A* length.
+    /// The path reaches the goal in exactly the A* length (on terrain: as fast as the
+    /// cost-aware A* path).
     pub optimal: bool,
+    /// Seconds the path takes on the world's ground (`None`: no terrain).
+    pub seconds: Option<f64>,
 }
 
 impl GreedyPath {
@@ -48,6 +51,7 @@ impl GreedyPath {
         GreedyPath {
             reached_goal: task.reaches_goal(&cells),
             optimal: task.is_optimal(&cells),
+            seconds: task.path_seconds(&cells),
             cells,
         }
     }

@@ -12,6 +12,7 @@ use super::controller::WaypointController;
 use super::movers::MoverPose;
 use super::navigator::{Guard, Navigator, Perception};
 use super::physics::{ContactEvent, Physics, PhysicsConfig};
+use super::rover::{RoverState, WheelCommand};
 use super::waypoints::Waypoints;
 use crate::grid::{Cell, OccupancyGrid};
 use crate::world::World;
@@ -92,6 +93,38 @@ pub struct Sample {
     pub cross_track: f32,
     /// Index of the waypoint segment being followed.
     pub segment: usize,
+    /// Forward speed over the ground, m/s.
+    pub speed: f32,
+    /// Slip ratio of the wheels' mean rim speed against the forward speed
+    /// ([`RoverState::slip_ratio`]).
+    pub slip: f32,
+}
+
+impl Sample {
+    /// The sample at time `t` of the rover in `state` under `command`, `cross_track` off the
+    /// path on `segment`.
+    fn of(
+        t: f64,
+        state: &RoverState,
+        command: WheelCommand,
+        cross_track: f32,
+        segment: usize,
+    ) -> Sample {
+        Sample {
+            t,
+            x: state.x,
+            y: state.y,
+            heading: state.heading,
+            left_wheel: state.wheels.left,
+            right_wheel: state.wheels.right,
+            left_command: command.left,
+            right_command: command.right,
+            cross_track,
+            segment,
+            speed: state.forward_speed,
+            slip: state.slip_ratio(),
+        }
+    }
 }
 
 /// A whole drive, as plain data: one sample per physics step (the last one where it ended),
@@ -238,18 +271,13 @@ fn drive_loop(
                 clearance = Some(clearance.map_or(c, |m| m.min(c)));
             }
         }
-        samples.push(Sample {
-            t: physics.time(),
-            x: state.x,
-            y: state.y,
-            heading: state.heading,
-            left_wheel: state.wheels.left,
-            right_wheel: state.wheels.right,
-            left_command: steering.wheels.left,
-            right_command: steering.wheels.right,
-            cross_track: waypoints.distance_to(state.position()),
+        samples.push(Sample::of(
+            physics.time(),
+            &state,
+            steering.wheels,
+            waypoints.distance_to(state.position()),
             segment,
-        });
+        ));
         if steering.arrived {
             match &navigator {
                 // At the end of an escape: stand and wait for the next repair.

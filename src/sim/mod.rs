@@ -26,4 +26,5 @@ mod navigator;
 mod physics;
 mod rover;
 mod spacetime;
+mod traction;
 mod waypoints;

@@ -195,6 +195,12 @@ impl Physics {
         &self.rover
     }
 
+    /// Lets the rover's wheels roll freely from the next step on, or drives them again
+    /// ([`DiffDrive::set_coasting`]): how a coast-down test measures rolling resistance.
+    pub fn set_coasting(&mut self, coasting: bool) {
+        self.rover.set_coasting(coasting);
+    }
+
     /// Advances one fixed step with the wheels commanded to `command`, and returns the
     /// contacts of the rover that began during it.
     pub fn step(&mut self, command: WheelCommand) -> Vec<ContactEvent> {
@@ -478,6 +484,8 @@ mod tests {
                 radius: 0.5,
             }],
             movers: vec![],
+            ground: None,
+            terrain: vec![],
         }
     }
 

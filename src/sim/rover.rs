@@ -1,7 +1,8 @@
 //! The differential-drive rover: wheel commands, the rover's state, and how two wheel speeds
-//! drive a dynamic rapier body. Wheel speeds obey the world's speed and acceleration limits;
-//! the ground acts on the body only through the two wheel hubs, each with a friction-bounded
-//! grip, so the rover stays a dynamic body that is stopped by whatever it runs into.
+//! drive a dynamic rapier body. Wheel speeds obey the world's speed and acceleration limits
+//! and the speed cap of the ground under each wheel; the ground acts on the body only through
+//! the two wheel hubs, each with a friction-bounded grip (`traction.rs` gives the model), so
+//! the rover stays a dynamic body that is stopped by whatever it runs into.
 
 use rapier2d::prelude::{
     ActiveEvents, ColliderBuilder, ColliderHandle, ColliderSet, RigidBodyBuilder, RigidBodyHandle,
@@ -9,7 +10,8 @@ use rapier2d::prelude::{
 };
 use rapier2d::prelude::{Pose, Vector};
 
-use crate::world::{RoverSpec, World};
+use super::traction::{HubDemand, Load, hub_impulse};
+use crate::world::{GroundProps, RoverSpec, TerrainMap, World};
 
 /// Left and right wheel rim speeds in m/s; positive drives forward.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -52,18 +54,27 @@ impl WheelCommand {
     }
 
     /// What the wheels can actually do within one step of `dt` seconds from `current`: each
-    /// speed clamped to `max_wheel_speed`, then moved toward it by at most `max_wheel_accel * dt`.
-    /// Non-finite commands are treated as a stop, so a bad controller cannot poison the body.
-    pub fn limited(self, current: WheelCommand, spec: &RoverSpec, dt: f32) -> WheelCommand {
+    /// speed clamped to `max_wheel_speed` and to the speed cap of the ground under it
+    /// (`ground_caps`, left and right; infinite: none), then moved toward it by at most
+    /// `max_wheel_accel * dt`. Non-finite commands are treated as a stop, so a bad controller
+    /// cannot poison the body.
+    pub fn limited(
+        self,
+        current: WheelCommand,
+        spec: &RoverSpec,
+        dt: f32,
+        ground_caps: (f32, f32),
+    ) -> WheelCommand {
         let step = spec.max_wheel_accel * dt;
-        let one = |want: f32, now: f32| {
+        let one = |want: f32, now: f32, cap: f32| {
             let want = if want.is_finite() { want } else { 0.0 };
-            let want = want.clamp(-spec.max_wheel_speed, spec.max_wheel_speed);
+            let top = spec.max_wheel_speed.min(cap);
+            let want = want.clamp(-top, top);
             now + (want - now).clamp(-step, step)
         };
         WheelCommand {
-            left: one(self.left, current.left),
-            right: one(self.right, current.right),
+            left: one(self.left, current.left, ground_caps.0),
+            right: one(self.right, current.right, ground_caps.1),
         }
     }
 }
@@ -92,23 +103,39 @@ impl RoverState {
     pub fn position(&self) -> Vector {
         Vector::new(self.x, self.y)
     }
+
+    /// The slip ratio of the wheels' mean rim speed r against the forward speed v,
+    /// (r - v) / max(|r|, |v|, 0.05 m/s): 0 while the wheels grip, toward 1 as they spin.
+    pub fn slip_ratio(&self) -> f32 {
+        let rim = 0.5 * (self.wheels.left + self.wheels.right);
+        let v = self.forward_speed;
+        (rim - v) / rim.abs().max(v.abs()).max(0.05)
+    }
 }
 
 /// The rover in a rapier world: its body and collider handles, its limits and its wheels.
 ///
-/// The drive model: each step the two wheel rim speeds are limited (speed, acceleration), then
-/// each hub receives the ground impulse that would make the hub's velocity match its wheel:
-/// along the heading the rim speed, sideways zero (lateral grip). Each hub's impulse is capped
-/// by the friction circle `traction * (m g / 2) * dt`, so a rover pushing into an obstacle
-/// spins its wheels instead of driving through it: the contact solver has the last word.
+/// The drive model: each step the two wheel rim speeds are limited (speed, acceleration, the
+/// ground's cap), then each hub receives the ground impulse that would make the hub's velocity
+/// match its wheel: along the heading the rim speed, sideways zero (lateral grip), bounded by
+/// the ground's slip curve and friction circle and less its rolling resistance (`traction.rs`).
+/// A rover pushing into an obstacle spins its wheels instead of driving through it: the
+/// contact solver has the last word.
 #[derive(Clone, Debug)]
 pub struct DiffDrive {
     spec: RoverSpec,
     body: RigidBodyHandle,
     collider: ColliderHandle,
     wheels: WheelCommand,
-    /// Largest ground force one wheel can exert, N (traction coefficient times its normal load).
-    max_wheel_force: f32,
+    /// The rover's weight on its wheels.
+    load: Load,
+    /// The world's grounds, and the ideal ground where it has none.
+    terrain: TerrainMap,
+    ideal: GroundProps,
+    /// The grounds under the left and right hub at the last step.
+    under: [GroundProps; 2],
+    /// Whether the next steps let the wheels roll freely (no drive torque).
+    coasting: bool,
 }
 
 impl DiffDrive {
@@ -144,12 +171,20 @@ impl DiffDrive {
         // Mass properties are otherwise only computed inside the first step, and the first
         // wheel impulses are applied before it.
         bodies[body].recompute_mass_properties_from_colliders(colliders);
+        let ideal = GroundProps::ideal(traction);
         DiffDrive {
             spec,
             body,
             collider,
             wheels: WheelCommand::STOP,
-            max_wheel_force: traction * 0.5 * spec.mass * gravity,
+            load: Load {
+                mass: spec.mass,
+                gravity,
+            },
+            terrain: TerrainMap::new(world),
+            ideal,
+            under: [ideal; 2],
+            coasting: false,
         }
     }
 
@@ -186,26 +221,49 @@ impl DiffDrive {
         }
     }
 
+    /// The grounds under the left and the right wheel hub at the last step.
+    pub fn grounds_under(&self) -> [GroundProps; 2] {
+        self.under
+    }
+
+    /// Lets the wheels roll freely from the next step on (`true`: no drive torque, only
+    /// lateral grip and rolling resistance act), or drives them again (`false`).
+    pub fn set_coasting(&mut self, coasting: bool) {
+        self.coasting = coasting;
+    }
+
     /// Applies one step of `dt` seconds of wheel drive for `command`: limits the wheel speeds,
-    /// then gives each hub its friction-bounded ground impulse. Call once before each
-    /// physics step.
+    /// then gives each hub its ground impulse. Call once before each physics step.
     pub(crate) fn drive(&mut self, command: WheelCommand, bodies: &mut RigidBodySet, dt: f32) {
-        self.wheels = command.limited(self.wheels, &self.spec, dt);
         let body = &mut bodies[self.body];
         let rot = *body.rotation();
         let forward = Vector::new(rot.cos(), rot.sin());
         let left = forward.perp();
         let centre = body.center_of_mass();
-        let mass = body.mass();
-        let inertia = body.mass_properties().local_mprops.principal_inertia();
-        let v = body.linvel();
-        let omega = body.angvel();
         let b = self.spec.wheel_base;
         let half = 0.5 * b;
+        let hubs = [centre + left * half, centre - left * half];
+        if self.terrain.is_some() {
+            self.under = hubs.map(|p| self.terrain.props_at(p.x, p.y, self.ideal));
+        }
+        let caps = (self.under[0].max_speed, self.under[1].max_speed);
+        let v = body.linvel();
+        let omega = body.angvel();
+        // Ground speeds of the hubs along the heading.
+        let ground = [v.dot(forward) - omega * half, v.dot(forward) + omega * half];
+        self.wheels = match self.coasting {
+            true => WheelCommand {
+                left: ground[0],
+                right: ground[1],
+            },
+            false => command.limited(self.wheels, &self.spec, dt, caps),
+        };
+        let mass = body.mass();
+        let inertia = body.mass_properties().local_mprops.principal_inertia();
 
         // Longitudinal slip at each hub: rim speed minus the hub's ground speed along the heading.
-        let slip_left = self.wheels.left - (v.dot(forward) - omega * half);
-        let slip_right = self.wheels.right - (v.dot(forward) + omega * half);
+        let slip_left = self.wheels.left - ground[0];
+        let slip_right = self.wheels.right - ground[1];
         // Impulses that cancel both slips at once: their sum changes the forward speed, their
         // difference (at lever arm b/2) the yaw rate.
         let sum = mass * 0.5 * (slip_left + slip_right);
@@ -213,20 +271,29 @@ impl DiffDrive {
         // The hubs sit on the axle through the centre of mass, so both see the body's lateral
         // velocity and sideways impulses there add no torque.
         let lateral = -0.5 * mass * v.dot(left);
-        let cap = self.max_wheel_force * dt;
-        let grip = |along: f32| {
-            let impulse = forward * along + left * lateral;
-            let size = impulse.length();
-            if size > cap {
-                impulse * (cap / size)
-            } else {
-                impulse
-            }
+        let demand = |along: f32, side: usize| HubDemand {
+            along,
+            lateral,
+            rim: [self.wheels.left, self.wheels.right][side],
+            ground_speed: ground[side],
+            coasting: self.coasting,
         };
-        let impulse_left = grip(0.5 * (sum - diff));
-        let impulse_right = grip(0.5 * (sum + diff));
-        body.apply_impulse_at_point(impulse_left, centre + left * half, true);
-        body.apply_impulse_at_point(impulse_right, centre - left * half, true);
+        let impulse_left = hub_impulse(
+            demand(0.5 * (sum - diff), 0),
+            &self.under[0],
+            self.load,
+            dt,
+            forward,
+        );
+        let impulse_right = hub_impulse(
+            demand(0.5 * (sum + diff), 1),
+            &self.under[1],
+            self.load,
+            dt,
+            forward,
+        );
+        body.apply_impulse_at_point(impulse_left, hubs[0], true);
+        body.apply_impulse_at_point(impulse_right, hubs[1], true);
     }
 }
 
@@ -255,7 +322,7 @@ mod tests {
                 left: 10.0,
                 right: -10.0,
             }
-            .limited(now, &s, dt);
+            .limited(now, &s, dt, (f32::INFINITY, f32::INFINITY));
             assert!((next.left - now.left).abs() <= s.max_wheel_accel * dt + 1e-6);
             assert!((next.right - now.right).abs() <= s.max_wheel_accel * dt + 1e-6);
             assert!(next.left.abs() <= s.max_wheel_speed && next.right.abs() <= s.max_wheel_speed);
@@ -276,7 +343,7 @@ mod tests {
             left: f32::NAN,
             right: f32::INFINITY,
         }
-        .limited(now, &s, 0.1);
+        .limited(now, &s, 0.1, (f32::INFINITY, f32::INFINITY));
         assert!((next.left - 0.7).abs() < 1e-6, "{next:?}");
         assert!((next.right - 0.7).abs() < 1e-6, "{next:?}");
     }

@@ -93,12 +93,14 @@ pub fn log_drive(
 }
 
 /// The drive's time series under `rover/`: entity leaf and series name.
-const SERIES: [(&str, &str); 5] = [
+const SERIES: [(&str, &str); 7] = [
     ("wheels/left", "left wheel"),
     ("wheels/right", "right wheel"),
     ("wheels/left_command", "left command"),
     ("wheels/right_command", "right command"),
     ("cross_track", "cross-track error"),
+    ("speed", "forward speed"),
+    ("slip", "wheel slip ratio"),
 ];
 
 /// One chunk of the drive's samples: poses, heading arrows and the series, sent as columns a
@@ -130,6 +132,8 @@ fn send_drive_rows(
             "wheels/right" => s.right_wheel,
             "wheels/left_command" => s.left_command,
             "wheels/right_command" => s.right_command,
+            "speed" => s.speed,
+            "slip" => s.slip,
             _ => s.cross_track,
         };
         rec.send_columns(

@@ -77,3 +77,40 @@ pub(super) fn cell_transform(grid: &OccupancyGrid) -> Transform3D {
     let top = map(0.0, ch * grid.rows() as f32);
     Transform3D::from_translation_scale([top[0], top[1], 0.0], [cw, ch, 1.0])
 }
+
+/// The outline of an obstacle from the same parry shape the rasteriser and the physics use.
+pub(super) fn obstacle_outline(obstacle: &crate::world::Obstacle) -> Vec<[f32; 2]> {
+    use rapier2d::parry::math::Vector;
+    let (pose, shape) = obstacle.shape();
+    let local: Vec<Vector> = if let Some(cuboid) = shape.as_cuboid() {
+        let e = cuboid.half_extents;
+        vec![
+            Vector::new(-e.x, -e.y),
+            Vector::new(e.x, -e.y),
+            Vector::new(e.x, e.y),
+            Vector::new(-e.x, e.y),
+        ]
+    } else if let Some(ball) = shape.as_ball() {
+        (0..CIRCLE_SEGMENTS)
+            .map(|i| {
+                let a = std::f32::consts::TAU * i as f32 / CIRCLE_SEGMENTS as f32;
+                Vector::new(ball.radius * a.cos(), ball.radius * a.sin())
+            })
+            .collect()
+    } else if let Some(polygon) = shape.as_convex_polygon() {
+        polygon.points().to_vec()
+    } else {
+        Vec::new()
+    };
+    let mut points: Vec<[f32; 2]> = local
+        .iter()
+        .map(|p| {
+            let q = pose.transform_point(*p);
+            map(q.x, q.y)
+        })
+        .collect();
+    if let Some(first) = points.first().copied() {
+        points.push(first);
+    }
+    points
+}

@@ -20,6 +20,7 @@ mod gym;
 mod recording;
 mod scene;
 mod sweep;
+mod terrain;
 mod training;
 
 /// The application id every recording and blueprint of the product shares.
@@ -141,7 +142,7 @@ mod tests {
             half_extents: (1.0, 0.5),
             angle: 0.0,
         };
-        let outline = scene::obstacle_outline(&b);
+        let outline = frame::obstacle_outline(&b);
         assert_eq!(outline.len(), 5, "four corners, closed");
         assert_eq!(outline.first(), outline.last());
         for p in &outline[..4] {
@@ -152,7 +153,7 @@ mod tests {
             center: (3.0, 4.0),
             radius: 1.5,
         };
-        for p in scene::obstacle_outline(&c) {
+        for p in frame::obstacle_outline(&c) {
             assert!(((p[0] - 3.0).hypot(-p[1] - 4.0) - 1.5).abs() < 1e-4);
         }
     }

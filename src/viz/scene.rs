@@ -1,12 +1,13 @@
 //! The static scene of a world: arena and obstacle outlines in metres, the occupancy grid,
-//! start and goal, and the A* path.
+//! the terrain (when the world has some), start and goal, and the A* path.
 
 use rerun::{LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamResult};
 
 use super::frame::{
-    ARENA, ASTAR, CIRCLE_SEGMENTS, GOAL, OBSTACLE, START, blocked_pixels, cell_image, cell_point,
-    cell_transform, map,
+    ARENA, ASTAR, GOAL, OBSTACLE, START, blocked_pixels, cell_image, cell_point, cell_transform,
+    map, obstacle_outline,
 };
+use super::terrain::log_terrain;
 use crate::grid::Task;
 use crate::world::World;
 
@@ -43,6 +44,9 @@ pub fn log_scene(rec: &RecordingStream, world: &World, task: &Task) -> Recording
     )?;
     rec.log_static("grid", &cell_transform(grid))?;
     rec.log_static("grid", &cell_image(grid, blocked_pixels(grid), -20.0))?;
+    if task.terrain.is_some() {
+        log_terrain(rec, world, task)?;
+    }
     let (start, goal) = (task.start, task.goal);
     rec.log_static(
         "world/start",
@@ -72,41 +76,4 @@ pub fn log_scene(rec: &RecordingStream, world: &World, task: &Task) -> Recording
         .with_draw_order(10.0),
     )?;
     Ok(())
-}
-
-/// The outline of an obstacle from the same parry shape the rasteriser and the physics use.
-pub(super) fn obstacle_outline(obstacle: &crate::world::Obstacle) -> Vec<[f32; 2]> {
-    use rapier2d::parry::math::Vector;
-    let (pose, shape) = obstacle.shape();
-    let local: Vec<Vector> = if let Some(cuboid) = shape.as_cuboid() {
-        let e = cuboid.half_extents;
-        vec![
-            Vector::new(-e.x, -e.y),
-            Vector::new(e.x, -e.y),
-            Vector::new(e.x, e.y),
-            Vector::new(-e.x, e.y),
-        ]
-    } else if let Some(ball) = shape.as_ball() {
-        (0..CIRCLE_SEGMENTS)
-            .map(|i| {
-                let a = std::f32::consts::TAU * i as f32 / CIRCLE_SEGMENTS as f32;
-                Vector::new(ball.radius * a.cos(), ball.radius * a.sin())
-            })
-            .collect()
-    } else if let Some(polygon) = shape.as_convex_polygon() {
-        polygon.points().to_vec()
-    } else {
-        Vec::new()
-    };
-    let mut points: Vec<[f32; 2]> = local
-        .iter()
-        .map(|p| {
-            let q = pose.transform_point(*p);
-            map(q.x, q.y)
-        })
-        .collect();
-    if let Some(first) = points.first().copied() {
-        points.push(first);
-    }
-    points
 }

@@ -10,6 +10,11 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("crossing.ron", include_str!("../../worlds/crossing.ron")),
     ("corridor.ron", include_str!("../../worlds/corridor.ron")),
     ("farmyard.ron", include_str!("../../worlds/farmyard.ron")),
+    ("meadow.ron", include_str!("../../worlds/meadow.ron")),
+    (
+        "sand-quarry.ron",
+        include_str!("../../worlds/sand-quarry.ron"),
+    ),
     (
         "complex-dynamic.ron",
         include_str!("../../worlds/complex-dynamic.ron"),

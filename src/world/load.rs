@@ -9,8 +9,7 @@ use rapier2d::parry::query::{self, ShapeCastOptions};
 use rapier2d::parry::shape::{Ball, Shape};
 
 use super::obstacle_index::ObstacleIndex;
-use super::shape::MAX_POLYGON_POINTS;
-use super::{Behaviour, Mover, Obstacle, World, bundled};
+use super::{Behaviour, Mover, World, bundled};
 use crate::error::{MoverProblem, WorldError, WorldProblem};
 
 /// The largest world file read (a world of the largest grid and many obstacles is far smaller).
@@ -119,18 +118,8 @@ impl World {
             });
         }
         for (index, obstacle) in self.obstacles.iter().enumerate() {
-            if let Obstacle::Polygon { points } = obstacle {
-                if points.len() > MAX_POLYGON_POINTS {
-                    return Err(WorldProblem::BadPolygon {
-                        index,
-                        reason: "has more than 1024 points",
-                    });
-                }
-                check_convex(points)
-                    .map_err(|reason| WorldProblem::BadPolygon { index, reason })?;
-            }
             obstacle
-                .checked_shape()
+                .check_outline()
                 .map_err(|reason| WorldProblem::BadPolygon { index, reason })?;
         }
         let (width, height) = self.size;
@@ -153,6 +142,7 @@ impl World {
             });
         }
         self.check_lidar()?;
+        self.check_terrain()?;
         if self.movers.len() > MAX_MOVERS {
             return Err(WorldProblem::BadMover {
                 index: MAX_MOVERS,
@@ -468,32 +458,11 @@ impl World {
         finite.extend(positive.iter().cloned());
         let mut positive_obstacle = Vec::new();
         for (i, obstacle) in self.obstacles.iter().enumerate() {
-            match obstacle {
-                Obstacle::Box {
-                    center,
-                    half_extents,
-                    angle,
-                } => {
-                    finite.push((format!("obstacles[{i}].center.0"), center.0));
-                    finite.push((format!("obstacles[{i}].center.1"), center.1));
-                    finite.push((format!("obstacles[{i}].angle"), *angle));
-                    positive_obstacle
-                        .push((format!("obstacles[{i}].half_extents.0"), half_extents.0));
-                    positive_obstacle
-                        .push((format!("obstacles[{i}].half_extents.1"), half_extents.1));
-                }
-                Obstacle::Circle { center, radius } => {
-                    finite.push((format!("obstacles[{i}].center.0"), center.0));
-                    finite.push((format!("obstacles[{i}].center.1"), center.1));
-                    positive_obstacle.push((format!("obstacles[{i}].radius"), *radius));
-                }
-                Obstacle::Polygon { points } => {
-                    for (j, p) in points.iter().enumerate() {
-                        finite.push((format!("obstacles[{i}].points[{j}].0"), p.0));
-                        finite.push((format!("obstacles[{i}].points[{j}].1"), p.1));
-                    }
-                }
-            }
+            obstacle.number_fields(
+                &format!("obstacles[{i}]"),
+                &mut finite,
+                &mut positive_obstacle,
+            );
         }
         finite.extend(positive_obstacle.iter().cloned());
         if let Some((field, value)) = finite.iter().find(|(_, v)| !v.is_finite()) {
@@ -540,71 +509,4 @@ fn sweep_hits(
     };
     query::cast_shapes(from, motion, shape1, pose2, Vector::ZERO, shape2, options)
         .map_or(true, |hit| hit.is_some())
-}
-
-/// A polygon is accepted when it has at least three distinct vertices, turns the same way at
-/// every vertex (either winding) and encloses a non-zero area.
-fn check_convex(points: &[(f32, f32)]) -> Result<(), &'static str> {
-    let n = points.len();
-    if n < 3 {
-        return Err("needs at least 3 points");
-    }
-    let mut sign = 0.0f32;
-    let mut area2 = 0.0f32;
-    for i in 0..n {
-        let (a, b, c) = (points[i], points[(i + 1) % n], points[(i + 2) % n]);
-        if (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6 {
-            return Err("has two equal consecutive points (degenerate)");
-        }
-        let cross = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
-        if cross.abs() > 1e-9 {
-            if sign != 0.0 && cross.signum() != sign {
-                return Err("is not convex (the turns change direction)");
-            }
-            sign = cross.signum();
-        }
-        area2 += a.0 * b.1 - b.0 * a.1;
-    }
-    if area2.abs() < 1e-6 {
-        return Err("encloses no area (degenerate: all points on a line)");
-    }
-    // Equal turn signs also hold for a star that winds twice; its |winding| sum exposes it.
-    let mut turning = 0.0f32;
-    for i in 0..n {
-        let (a, b, c) = (points[i], points[(i + 1) % n], points[(i + 2) % n]);
-        let d1 = (b.1 - a.1).atan2(b.0 - a.0);
-        let d2 = (c.1 - b.1).atan2(c.0 - b.0);
-        let mut turn = d2 - d1;
-        while turn > std::f32::consts::PI {
-            turn -= 2.0 * std::f32::consts::PI;
-        }
-        while turn < -std::f32::consts::PI {
-            turn += 2.0 * std::f32::consts::PI;
-        }
-        turning += turn;
-    }
-    if turning.abs() > 3.0 * std::f32::consts::PI {
-        return Err("is not convex (it winds around more than once)");
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::check_convex;
-
-    #[test]
-    fn convexity_check_accepts_both_windings_and_rejects_concave_and_degenerate() {
-        let ccw = [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)];
-        let cw: Vec<_> = ccw.iter().rev().copied().collect();
-        assert!(check_convex(&ccw).is_ok());
-        assert!(check_convex(&cw).is_ok());
-        assert!(
-            check_convex(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (2.0, 2.0), (0.0, 2.0)]).is_err()
-        );
-        assert!(check_convex(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]).is_err());
-        assert!(check_convex(&[(0.0, 0.0), (1.0, 1.0)]).is_err());
-        let bowtie = [(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)];
-        assert!(check_convex(&bowtie).is_err());
-    }
 }

@@ -69,6 +69,55 @@ impl Obstacle {
     }
 }
 
+impl Obstacle {
+    /// Checks that the outline is one parry can build faithfully: a polygon of at most
+    /// [`MAX_POLYGON_POINTS`] points that is convex and not degenerate (boxes and discs always
+    /// are). The reason names what is wrong.
+    pub fn check_outline(&self) -> Result<(), &'static str> {
+        if let Obstacle::Polygon { points } = self {
+            if points.len() > MAX_POLYGON_POINTS {
+                return Err("has more than 1024 points");
+            }
+            check_convex(points)?;
+        }
+        self.checked_shape().map(|_| ())
+    }
+
+    /// Appends the outline's numbers that must be finite to `finite` and those that must be
+    /// positive to `positive`, each named `prefix.field` as a world file spells it.
+    pub fn number_fields(
+        &self,
+        prefix: &str,
+        finite: &mut Vec<(String, f32)>,
+        positive: &mut Vec<(String, f32)>,
+    ) {
+        match self {
+            Obstacle::Box {
+                center,
+                half_extents,
+                angle,
+            } => {
+                finite.push((format!("{prefix}.center.0"), center.0));
+                finite.push((format!("{prefix}.center.1"), center.1));
+                finite.push((format!("{prefix}.angle"), *angle));
+                positive.push((format!("{prefix}.half_extents.0"), half_extents.0));
+                positive.push((format!("{prefix}.half_extents.1"), half_extents.1));
+            }
+            Obstacle::Circle { center, radius } => {
+                finite.push((format!("{prefix}.center.0"), center.0));
+                finite.push((format!("{prefix}.center.1"), center.1));
+                positive.push((format!("{prefix}.radius"), *radius));
+            }
+            Obstacle::Polygon { points } => {
+                for (j, p) in points.iter().enumerate() {
+                    finite.push((format!("{prefix}.points[{j}].0"), p.0));
+                    finite.push((format!("{prefix}.points[{j}].1"), p.1));
+                }
+            }
+        }
+    }
+}
+
 impl MoverShape {
     /// The footprint as a parry shape in the mover's own frame (x along its motion).
     pub fn shape(&self) -> SharedShape {
@@ -102,6 +151,53 @@ fn twice_area(points: &[Vector]) -> f32 {
         .sum()
 }
 
+/// A polygon is accepted when it has at least three distinct vertices, turns the same way at
+/// every vertex (either winding) and encloses a non-zero area.
+fn check_convex(points: &[(f32, f32)]) -> Result<(), &'static str> {
+    let n = points.len();
+    if n < 3 {
+        return Err("needs at least 3 points");
+    }
+    let mut sign = 0.0f32;
+    let mut area2 = 0.0f32;
+    for i in 0..n {
+        let (a, b, c) = (points[i], points[(i + 1) % n], points[(i + 2) % n]);
+        if (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6 {
+            return Err("has two equal consecutive points (degenerate)");
+        }
+        let cross = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
+        if cross.abs() > 1e-9 {
+            if sign != 0.0 && cross.signum() != sign {
+                return Err("is not convex (the turns change direction)");
+            }
+            sign = cross.signum();
+        }
+        area2 += a.0 * b.1 - b.0 * a.1;
+    }
+    if area2.abs() < 1e-6 {
+        return Err("encloses no area (degenerate: all points on a line)");
+    }
+    // Equal turn signs also hold for a star that winds twice; its |winding| sum exposes it.
+    let mut turning = 0.0f32;
+    for i in 0..n {
+        let (a, b, c) = (points[i], points[(i + 1) % n], points[(i + 2) % n]);
+        let d1 = (b.1 - a.1).atan2(b.0 - a.0);
+        let d2 = (c.1 - b.1).atan2(c.0 - b.0);
+        let mut turn = d2 - d1;
+        while turn > std::f32::consts::PI {
+            turn -= 2.0 * std::f32::consts::PI;
+        }
+        while turn < -std::f32::consts::PI {
+            turn += 2.0 * std::f32::consts::PI;
+        }
+        turning += turn;
+    }
+    if turning.abs() > 3.0 * std::f32::consts::PI {
+        return Err("is not convex (it winds around more than once)");
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,5 +222,20 @@ mod tests {
                 "{n}: {area} vs {exact}"
             );
         }
+    }
+
+    #[test]
+    fn convexity_check_accepts_both_windings_and_rejects_concave_and_degenerate() {
+        let ccw = [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)];
+        let cw: Vec<_> = ccw.iter().rev().copied().collect();
+        assert!(check_convex(&ccw).is_ok());
+        assert!(check_convex(&cw).is_ok());
+        assert!(
+            check_convex(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (2.0, 2.0), (0.0, 2.0)]).is_err()
+        );
+        assert!(check_convex(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]).is_err());
+        assert!(check_convex(&[(0.0, 0.0), (1.0, 1.0)]).is_err());
+        let bowtie = [(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)];
+        assert!(check_convex(&bowtie).is_err());
     }
 }

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::ground::Ground;
+
 /// A whole world: arena, planner grid, start, goal, rover and obstacles.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -29,6 +31,12 @@ pub struct World {
     /// Moving obstacles (kinematic bodies in the physics world; the grid ignores them).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub movers: Vec<Mover>,
+    /// The ground wherever no zone lies (none: the rover's ideal ground; see [`Ground`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<Ground>,
+    /// Zones of ground; where they overlap, the later one wins.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub terrain: Vec<Zone>,
 }
 
 /// Whether `name` can be one plain path component (a run folder, a log file): not empty, not
@@ -227,6 +235,16 @@ impl Default for RoverSpec {
     }
 }
 
+/// A zone of ground: a shape and what it is made of.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Zone {
+    /// Its outline (a Box, Circle or convex Polygon, as an obstacle's).
+    pub shape: Obstacle,
+    /// Its ground.
+    pub ground: Ground,
+}
+
 /// A static obstacle. Angles in radians, counter-clockwise.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -274,6 +292,8 @@ impl World {
             rover: RoverSpec::default(),
             obstacles: vec![],
             movers: vec![],
+            ground: None,
+            terrain: vec![],
         }
     }
 }

@@ -2,9 +2,9 @@
 
 use rover_sim::env::{Action, GridEnv, RewardPreset};
 use rover_sim::grid::{Cell, OccupancyGrid, shortest_path};
-use rover_sim::world::{GridSize, Obstacle, World};
+use rover_sim::world::{Obstacle, World};
 
-use super::{rover_sim, stdout};
+use super::{open_world, rover_sim, stdout};
 
 fn figures(world: &str) -> serde_json::Value {
     let out = rover_sim(&["grid", "--world", world, "--json"]);
@@ -91,19 +91,10 @@ fn shortest_path_returns_match_the_paper() {
 }
 
 fn world_with(size: (f32, f32), grid: (usize, usize), obstacles: Vec<Obstacle>) -> World {
+    let goal = (size.0 - 0.5, size.1 - 0.5);
     World {
-        name: "shapes".into(),
-        size,
-        grid: GridSize {
-            cols: grid.0,
-            rows: grid.1,
-        },
-        start: (0.5, 0.5),
-        goal: (size.0 - 0.5, size.1 - 0.5),
-        start_heading: 0.0,
-        rover: Default::default(),
         obstacles,
-        movers: vec![],
+        ..open_world("shapes", size, grid, (0.5, 0.5), goal)
     }
 }
 

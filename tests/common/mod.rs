@@ -1,10 +1,13 @@
 //! Helpers shared by the test crates: running the real binary from the repository root,
-//! its output as text, and the check of a refusal (exit 2, one line, no panic).
+//! its output as text, the check of a refusal (exit 2, one line, no panic), the command line
+//! of a small evaluation, and an open world to build a test's own world on.
 // Each test crate uses some of them.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
+
+use rover_sim::world::{GridSize, World};
 
 /// Runs the binary with arguments from the repository root.
 pub fn rover_sim(args: &[&str]) -> Output {
@@ -65,4 +68,53 @@ pub fn assert_refused(args: &[&str], expect: &str) {
         "{args:?}: one line: {err}"
     );
     assert!(err.contains(expect), "{args:?}: {err}");
+}
+
+/// The arguments of `eval` of `world` with DQN alone, seeds 1 to `seeds` of `episodes`
+/// episodes each, into the folder `out`; a caller appends what else it needs (`--resume`,
+/// `--shard`).
+pub fn dqn_eval_args<'a>(
+    world: &'a str,
+    seeds: &'a str,
+    episodes: &'a str,
+    out: &'a str,
+) -> Vec<&'a str> {
+    vec![
+        "eval",
+        "--world",
+        world,
+        "--algo",
+        "dqn",
+        "--seeds",
+        seeds,
+        "--episodes",
+        episodes,
+        "--out",
+        out,
+    ]
+}
+
+/// A world named `name` of `size` metres on a `cols x rows` grid, the default rover facing
+/// east from `start` toward `goal`, with no obstacle, mover or terrain: the base a test fills
+/// in with struct update syntax (`World { obstacles, ..open_world(...) }`).
+pub fn open_world(
+    name: &str,
+    size: (f32, f32),
+    (cols, rows): (usize, usize),
+    start: (f32, f32),
+    goal: (f32, f32),
+) -> World {
+    World {
+        name: name.into(),
+        size,
+        grid: GridSize { cols, rows },
+        start,
+        goal,
+        start_heading: 0.0,
+        rover: Default::default(),
+        obstacles: vec![],
+        movers: vec![],
+        ground: None,
+        terrain: vec![],
+    }
 }

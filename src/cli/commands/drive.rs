@@ -17,12 +17,16 @@ use crate::viz::{self, LogTarget, Recording};
 pub fn drive(args: &DriveArgs) -> Result<()> {
     let job = DriveJob::from_args(args)?;
     let (world, task, policy) = (&job.world, &job.task, job.policy.as_ref());
-    let (path, plan_seconds) = plan_path(task, policy);
+    let (path, plan_seconds) = match job.fewest_moves {
+        true => (GreedyPath::judged(task, task.shortest.clone()), 0.0),
+        false => plan_path(task, policy),
+    };
     let driven = drive_with(world, task, &path.cells, &job.settings, policy);
     let mut report = Report::new(&world.name, task);
     let planner = match policy {
         Some(policy) => PlannerReport::loaded(policy, &path, args.seed, plan_seconds)?,
-        None => PlannerReport::astar(task, plan_seconds),
+        None if job.fewest_moves => PlannerReport::astar("astar-moves", &path, plan_seconds),
+        None => PlannerReport::astar("astar", &path, plan_seconds),
     };
     if let Some(file) = &job.save {
         report.rrd = save_log(&job, file, &planner.algo, &path, &driven)?;

@@ -13,6 +13,7 @@ pub fn gen_world(args: &GenArgs) -> Result<()> {
         size: args.size,
         cells: args.cells,
         density: args.density,
+        terrain: args.terrain,
     };
     if let Some(name) = &args.name {
         crate::rundir::RunDir::check_component("world", name)?;

@@ -250,9 +250,15 @@ fn train_all(
 
 fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
     let r = &outcome.report;
+    let fastest = r.terrain.as_ref().map_or(String::new(), |t| {
+        format!(
+            "; on its ground {:.1} s, the fastest path {} moves, {:.1} s",
+            t.shortest_path_seconds, t.fastest_path, t.fastest_path_seconds
+        )
+    });
     writeln!(
         out,
-        "world      {} ({} x {} cells, {} blocked, A* {} moves)",
+        "world      {} ({} x {} cells, {} blocked, A* {} moves{fastest})",
         r.world, r.cols, r.rows, r.blocked, r.shortest_path
     )?;
     let shown: Vec<&PlannerReport> = if outcome.planners.is_empty() {
@@ -263,15 +269,22 @@ fn write_summary(out: &mut impl Write, outcome: &MainJobOutcome) -> Result<()> {
     for p in shown {
         let convergence = |e: Option<usize>| e.map_or("none".to_string(), |e| e.to_string());
         // A path that reaches the goal the long way round is said to be one.
-        let ratio = p.path_length as f64 / r.shortest_path.max(1) as f64;
+        let optimum = r
+            .terrain
+            .as_ref()
+            .map_or(r.shortest_path, |t| t.fastest_path);
+        let ratio = p.path_length as f64 / optimum.max(1) as f64;
         let detour = if p.reached_goal && ratio >= 2.0 {
             format!(" by a detour of {ratio:.1}x the A* length")
         } else {
             String::new()
         };
+        let seconds = p
+            .path_seconds
+            .map_or(String::new(), |s| format!(" ({s:.1} s)"));
         writeln!(
             out,
-            "planner    {}: path {} moves, {}{detour}; {} episodes, step convergence {}, reward convergence {}, {:.1} s",
+            "planner    {}: path {} moves{seconds}, {}{detour}; {} episodes, step convergence {}, reward convergence {}, {:.1} s",
             p.algo,
             p.path_length,
             p.verdict(),

@@ -36,7 +36,7 @@ pub fn train(args: &TrainArgs) -> Result<()> {
         );
     }
     let (world, task) = crate::generate::resolve(&args.world)?;
-    let config = args.learner.config(args.algo)?.for_task(&task);
+    let config = args.learner.config_for(args.algo, &task)?;
     if config.grid_movers && task.movers_of.is_none() {
         bail!("--set grid_movers: {} has no movers", world.name);
     }

@@ -217,11 +217,12 @@ impl Learner {
         let mut stopped_early = false;
         let mut eval_env = env.for_evaluation();
         let mut settled_after = None;
-        // Greedy evaluations in a row that reached the goal with the same number of moves.
-        let (mut stable_evals, mut last_length) = (0, 0);
-        // The network of the evaluation with the shortest greedy path to the goal so far (the
+        // Greedy evaluations in a row that reached the goal at the same cost (moves, or on
+        // terrain under `time` seconds: [`GridEnv::path_cost`]).
+        let (mut stable_evals, mut last_cost) = (0, None);
+        // The network of the evaluation with the cheapest greedy path to the goal so far (the
         // latest of equals), and its episode.
-        let mut best: Option<(usize, Mlp, usize)> = None;
+        let mut best: Option<(f64, Mlp, usize)> = None;
         for episode in 0..episodes {
             let mut record = self.run_episode(env, episode);
             if self.stopped {
@@ -232,31 +233,26 @@ impl Learner {
             let evaluated = eval_every > 0 && (episode + 1) % eval_every == 0;
             if evaluated {
                 let path = self.policy_view().greedy_path(&mut eval_env);
-                let length = if path.last() == Some(&eval_env.goal()) {
-                    path.len() - 1
-                } else {
-                    0
+                let reached = path.last() == Some(&eval_env.goal());
+                record.greedy_path_length = Some(if reached { path.len() - 1 } else { 0 });
+                // What the reward optimises: moves, or on terrain under `time` the seconds.
+                let cost = reached.then(|| eval_env.path_cost(&path));
+                stable_evals = match cost {
+                    None => 0,
+                    Some(c) if Some(c) == last_cost => stable_evals + 1,
+                    Some(_) => 1,
                 };
-                record.greedy_path_length = Some(length);
-                stable_evals = match length {
-                    0 => 0,
-                    _ if length == last_length => stable_evals + 1,
-                    _ => 1,
-                };
-                last_length = length;
-                if self.config.keep_best
-                    && length > 0
-                    && best
-                        .as_ref()
-                        .is_none_or(|(shortest, _, _)| length <= *shortest)
+                last_cost = cost;
+                if let Some(cost) = cost.filter(|_| self.config.keep_best)
+                    && best.as_ref().is_none_or(|(lowest, _, _)| cost <= *lowest)
                 {
                     match &mut best {
-                        Some((shortest, net, at)) => {
-                            *shortest = length;
+                        Some((lowest, net, at)) => {
+                            *lowest = cost;
                             net.clone_from(&self.online);
                             *at = episode + 1;
                         }
-                        None => best = Some((length, self.online.clone(), episode + 1)),
+                        None => best = Some((cost, self.online.clone(), episode + 1)),
                     }
                 }
             }
