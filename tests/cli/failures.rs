@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use super::{rover_sim, stderr};
+use super::{dqn_eval_args, rover_sim, spawn_rover_sim, stderr};
 
 /// A tmpfs of `size` mounted at a new folder, unmounted on drop; `None` (with the reason
 /// printed) when this process may not mount.
@@ -183,19 +183,7 @@ fn a_file_where_a_folder_should_be_and_a_device_as_output_are_refused() {
         file.to_str().unwrap(),
     ]);
     assert_failed_cleanly(&out, &["plain-file"]);
-    let out = rover_sim(&[
-        "eval",
-        "--world",
-        "tiny.ron",
-        "--algo",
-        "dqn",
-        "--seeds",
-        "1",
-        "--episodes",
-        "5",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
+    let out = rover_sim(&dqn_eval_args("tiny.ron", "1", "5", file.to_str().unwrap()));
     assert_failed_cleanly(&out, &["plain-file"]);
     assert_eq!(std::fs::read(&file).unwrap(), b"keep me");
 
@@ -271,13 +259,7 @@ fn sigint_and_sigterm_at_random_moments_keep_what_finished_and_leave_no_partial_
             if command == "run" {
                 args.extend(["--save".to_string(), rrd.display().to_string()]);
             }
-            let child = Command::new(env!("CARGO_BIN_EXE_rover-sim"))
-                .args(&args)
-                .current_dir(env!("CARGO_MANIFEST_DIR"))
-                .stdout(Stdio::piped())
-                .stderr(Stdio::piped())
-                .spawn()
-                .unwrap();
+            let child = spawn_rover_sim(&args.iter().map(String::as_str).collect::<Vec<_>>());
             let delay = delays.next().unwrap();
             std::thread::sleep(delay);
             let _ = Command::new("kill")
@@ -314,20 +296,7 @@ fn sigint_and_sigterm_at_random_moments_keep_what_finished_and_leave_no_partial_
 }
 
 fn eval_tiny(out: &Path, world: &str, resume: bool) -> Output {
-    let mut args = vec![
-        "eval",
-        "--world",
-        world,
-        "--algo",
-        "dqn",
-        "--seeds",
-        "3",
-        "--episodes",
-        "25",
-        "--out",
-    ];
-    let out = out.to_str().unwrap();
-    args.push(out);
+    let mut args = dqn_eval_args(world, "3", "25", out.to_str().unwrap());
     if resume {
         args.push("--resume");
     }

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use super::{assert_refused, repo, rover_sim, spawn_rover_sim, stderr};
+use super::{assert_refused, ctrl_c, dqn_eval_args, repo, rover_sim, spawn_rover_sim, stderr};
 
 fn s(path: &Path) -> &str {
     path.to_str().unwrap()
@@ -31,20 +31,8 @@ fn a_run_folder_that_is_a_link_is_refused_before_training_and_its_target_kept() 
         s(&out),
     ];
     assert_refused(&train, "symbolic link");
-    let eval = [
-        "eval",
-        "--world",
-        "tiny",
-        "--algo",
-        "dqn",
-        "--seeds",
-        "1",
-        "--episodes",
-        "20",
-        "--out",
-        s(&out),
-        "--resume",
-    ];
+    let mut eval = dqn_eval_args("tiny", "1", "20", s(&out));
+    eval.push("--resume");
     assert_refused(&eval, "symbolic link");
     let names: Vec<_> = std::fs::read_dir(&elsewhere).unwrap().flatten().collect();
     assert_eq!(names.len(), 1, "nothing written through the link");
@@ -118,25 +106,9 @@ fn a_second_writer_into_one_output_folder_is_refused_while_the_first_runs() {
         }
         std::thread::sleep(std::time::Duration::from_millis(25));
     }
-    let second = [
-        "eval",
-        "--world",
-        "tiny",
-        "--algo",
-        "dqn",
-        "--seeds",
-        "1",
-        "--episodes",
-        "5",
-        "--out",
-        s(&out),
-    ];
+    let second = dqn_eval_args("tiny", "1", "5", s(&out));
     let refused = rover_sim(&second);
-    let kill = Command::new("kill")
-        .args(["-INT", &first.id().to_string()])
-        .status();
-    let first_out = first.wait_with_output().unwrap();
-    assert!(kill.unwrap().success());
+    let first_out = ctrl_c(first);
     assert_eq!(refused.status.code(), Some(2), "{}", stderr(&refused));
     assert!(
         stderr(&refused).contains("another rover-sim"),
@@ -278,19 +250,7 @@ fn unbounded_counts_and_sizes_are_refused() {
 
 /// `eval` of `world` with dqn, seeds 1..=2, 10 episodes, into `out` (a shard, or --resume).
 fn eval_small(world: &str, out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "eval",
-        "--world",
-        world,
-        "--algo",
-        "dqn",
-        "--seeds",
-        "2",
-        "--episodes",
-        "10",
-        "--out",
-        s(out),
-    ];
+    let mut args = dqn_eval_args(world, "2", "10", s(out));
     args.extend_from_slice(extra);
     rover_sim(&args)
 }
@@ -589,10 +549,7 @@ fn a_long_detour_is_said_plainly_and_driven_to_its_end() {
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = super::stdout(&out);
-    assert!(
-        text.contains("by a detour of 4.0x the A* length"),
-        "{text}"
-    );
+    assert!(text.contains("by a detour of 4.0x the A* length"), "{text}");
     assert!(text.contains("drive      reached"), "{text}");
 }
 
