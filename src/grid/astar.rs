@@ -1,9 +1,9 @@
-//! A* on the 4-connected grid with unit move costs and the Manhattan heuristic (admissible and
-//! consistent there), so the path it returns is a shortest one: the optimum planners are judged by;
-//! and the breadth-first distance field from one cell (generators, guided inputs); and the
-//! cost-aware A* of a world with terrain, whose path is a fastest one (each move costs the
-//! seconds to cross the cell entered; the heuristic, the Manhattan metres at the fastest
-//! ground's speed, is admissible and consistent).
+//! One A* on the 4-connected grid, two ways: with unit move costs and the Manhattan heuristic
+//! (admissible and consistent there), so the path it returns is a shortest one, the optimum
+//! planners are judged by; and on a world with terrain cost-aware, so its path is a fastest one
+//! (each move costs the seconds to cross the cell entered; the heuristic, the Manhattan metres
+//! at the fastest ground's pace, is admissible and consistent). Also the breadth-first
+//! distance field from one cell (generators, guided inputs).
 
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
@@ -13,38 +13,33 @@ use super::{Cell, CellCosts, OccupancyGrid};
 /// The shortest 4-connected path of free cells from `start` to `goal`, both included,
 /// or `None` when the goal cannot be reached. Its length in moves is `len() - 1`.
 pub fn shortest_path(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<Vec<Cell>> {
-    if grid.is_blocked(start) || grid.is_blocked(goal) {
-        return None;
-    }
-    let n = grid.cols() * grid.rows();
-    let mut cost = vec![u32::MAX; n];
-    let mut came_from = vec![usize::MAX; n];
-    let mut open = BinaryHeap::new();
-    cost[grid.index(start)] = 0;
-    // Ties on f are broken by larger g (deeper first) and then by index, so results are stable.
-    open.push((
-        Reverse(start.manhattan(goal)),
-        0u32,
-        Reverse(grid.index(start)),
-    ));
-    while let Some((_, g, Reverse(i))) = open.pop() {
-        let cell = grid.cell_of_index(i);
-        if cell == goal {
-            return Some(walk_back(grid, &came_from, i));
-        }
-        if g > cost[i] {
-            continue;
-        }
-        for next in grid.free_neighbours(cell) {
-            let j = grid.index(next);
-            if g + 1 < cost[j] {
-                cost[j] = g + 1;
-                came_from[j] = i;
-                open.push((Reverse(g + 1 + next.manhattan(goal)), g + 1, Reverse(j)));
-            }
-        }
-    }
-    None
+    astar(grid, start, goal, |_, _, _| 1u32, |c| c.manhattan(goal))
+}
+
+/// The fastest 4-connected path of free cells from `start` to `goal` under `costs`, both
+/// included, or `None` when the goal cannot be reached.
+pub fn fastest_path(
+    grid: &OccupancyGrid,
+    costs: &CellCosts,
+    start: Cell,
+    goal: Cell,
+) -> Option<Vec<Cell>> {
+    astar(
+        grid,
+        start,
+        goal,
+        |from, to, j| Seconds(f64::from(costs.move_seconds(from, to, j))),
+        |c| Seconds(f64::from(costs.lower_bound(c, goal))),
+    )
+}
+
+/// What a path costs in one of the searches: moves or seconds.
+trait PathCost: Copy + Ord + std::ops::Add<Output = Self> {
+    const ZERO: Self;
+}
+
+impl PathCost for u32 {
+    const ZERO: u32 = 0;
 }
 
 /// A non-negative time in seconds, ordered for the open list.
@@ -65,48 +60,51 @@ impl Ord for Seconds {
     }
 }
 
-/// The fastest 4-connected path of free cells from `start` to `goal` under `costs`, both
-/// included, or `None` when the goal cannot be reached. Among equally fast paths it prefers
-/// the one A* reaches deeper first (ties broken by cell index, so results are stable).
-pub fn fastest_path(
+impl std::ops::Add for Seconds {
+    type Output = Seconds;
+    fn add(self, other: Seconds) -> Seconds {
+        Seconds(self.0 + other.0)
+    }
+}
+
+impl PathCost for Seconds {
+    const ZERO: Seconds = Seconds(0.0);
+}
+
+/// A* from `start` to `goal` where the move from a cell into its neighbour (row-major index
+/// `j`) costs `step(from, to, j)` and `h` is a consistent lower bound on the cost to the goal.
+/// Ties on f are broken by larger g (deeper first) and then by index, so results are stable.
+fn astar<C: PathCost>(
     grid: &OccupancyGrid,
-    costs: &CellCosts,
     start: Cell,
     goal: Cell,
+    step: impl Fn(Cell, Cell, usize) -> C,
+    h: impl Fn(Cell) -> C,
 ) -> Option<Vec<Cell>> {
     if grid.is_blocked(start) || grid.is_blocked(goal) {
         return None;
     }
     let n = grid.cols() * grid.rows();
-    let mut cost = vec![f64::INFINITY; n];
+    let mut cost: Vec<Option<C>> = vec![None; n];
     let mut came_from = vec![usize::MAX; n];
     let mut open = BinaryHeap::new();
-    let h = |c: Cell| f64::from(costs.lower_bound(c, goal));
-    cost[grid.index(start)] = 0.0;
-    open.push((
-        Reverse(Seconds(h(start))),
-        Seconds(0.0),
-        Reverse(grid.index(start)),
-    ));
-    while let Some((_, Seconds(g), Reverse(i))) = open.pop() {
+    cost[grid.index(start)] = Some(C::ZERO);
+    open.push((Reverse(h(start)), C::ZERO, Reverse(grid.index(start))));
+    while let Some((_, g, Reverse(i))) = open.pop() {
         let cell = grid.cell_of_index(i);
         if cell == goal {
             return Some(walk_back(grid, &came_from, i));
         }
-        if g > cost[i] {
+        if cost[i].is_some_and(|c| g > c) {
             continue;
         }
         for next in grid.free_neighbours(cell) {
             let j = grid.index(next);
-            let through = g + f64::from(costs.move_seconds(cell, next, j));
-            if through < cost[j] {
-                cost[j] = through;
+            let through = g + step(cell, next, j);
+            if cost[j].is_none_or(|c| through < c) {
+                cost[j] = Some(through);
                 came_from[j] = i;
-                open.push((
-                    Reverse(Seconds(through + h(next))),
-                    Seconds(through),
-                    Reverse(j),
-                ));
+                open.push((Reverse(through + h(next)), through, Reverse(j)));
             }
         }
     }
