@@ -72,7 +72,7 @@ pub enum WorldProblem {
     },
     /// Start or goal falls in a blocked cell after rasterisation.
     #[error(
-        "{what} ({x}, {y}) falls in blocked cell [{col}, {row}] (inside or too close to an obstacle)"
+        "{what} ({x}, {y}) falls in blocked cell [{col}, {row}] (inside or too close to an obstacle or impassable ground)"
     )]
     InBlockedCell {
         /// `start` or `goal`.

@@ -249,7 +249,7 @@ fn on_the_meadow_the_fastest_path_is_longer_and_quicker() {
 
 #[test]
 fn generated_terrain_keeps_the_layout_and_is_the_same_for_the_same_seed() {
-    use rover_sim::generate::{GenKind, GenOptions, generate};
+    use rover_sim::generate::{GenKind, GenOptions, generate, to_ron};
     let with = GenOptions {
         terrain: true,
         ..GenOptions::default()
@@ -268,7 +268,13 @@ fn generated_terrain_keeps_the_layout_and_is_the_same_for_the_same_seed() {
             grown.validate().unwrap();
             let task = Task::new(&grown).unwrap();
             assert!(task.terrain.is_some());
-            assert_eq!(generate(kind, seed, &with).unwrap().world, grown);
+            let again = generate(kind, seed, &with).unwrap();
+            assert_eq!(again.world, grown);
+            // The printed world reads back as the same world.
+            let text = to_ron(&again, kind, seed, &with);
+            assert!(text.contains("--terrain"), "{text}");
+            let read = World::from_ron(&text, std::path::Path::new("gen")).unwrap();
+            assert_eq!(read, grown);
         }
     }
 }

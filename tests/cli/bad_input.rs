@@ -479,3 +479,75 @@ fn bad_closed_loop_settings_are_one_line_errors() {
         );
     }
 }
+
+/// `GOOD` with a default ground and one terrain zone.
+fn with_terrain(ground: &str, zone: &str) -> String {
+    GOOD.replace(
+        "\n)",
+        &format!("\n    ground: {ground},\n    terrain: [{zone}],\n)"),
+    )
+}
+
+#[test]
+fn bad_terrain_is_refused_with_one_line() {
+    let mud = "(shape: Circle(center: (3.0, 2.0), radius: 0.5), ground: Mud)";
+    assert!(
+        grid_on(with_terrain("Grass", mud).as_bytes())
+            .status
+            .success()
+    );
+    let cases = [
+        (
+            with_terrain("Custom(-0.2, 0.1, 1.0, 0.1)", mud),
+            "ground.traction (Custom) must be positive, got -0.2",
+        ),
+        (
+            with_terrain("Custom(NaN, 0.1, 1.0, 0.1)", mud),
+            "ground.traction (Custom) must be a finite number",
+        ),
+        (
+            with_terrain(
+                "Grass",
+                "(shape: Circle(center: (3.0, 2.0), radius: 0.5), ground: Custom(0.5, -0.1, 1.0, 0.1))",
+            ),
+            "terrain[0].ground.rolling_resistance (Custom) must be zero or more",
+        ),
+        (
+            with_terrain("Lava", mud),
+            "Unexpected variant named `Lava` in enum `Ground`",
+        ),
+        (
+            with_terrain(
+                "Grass",
+                "(shape: Box(center: (5.5, 2.0), half_extents: (1.0, 1.0)), ground: Mud)",
+            ),
+            "terrain[0] reaches outside the 6 x 4 m arena",
+        ),
+        (
+            with_terrain(
+                "Grass",
+                "(shape: Polygon(points: [(1.0, 1.0), (3.0, 1.0), (2.0, 1.5), (3.0, 3.0), (1.0, 3.0)]), ground: Sand)",
+            ),
+            "terrain[0] (its shape): is not convex",
+        ),
+        (
+            with_terrain(
+                "Grass",
+                "(shape: Circle(center: (3.0, 2.0), radius: -1.0), ground: Mud)",
+            ),
+            "terrain[0].shape.radius must be positive",
+        ),
+    ];
+    for (text, expect) in cases {
+        assert_rejected(text.as_bytes(), expect);
+    }
+}
+
+#[test]
+fn water_over_the_goal_blocks_it() {
+    let pond = "(shape: Circle(center: (5.5, 3.5), radius: 0.4), ground: Water)";
+    assert_rejected(
+        with_terrain("Grass", pond).as_bytes(),
+        "goal (5.5, 3.5) falls in blocked cell [5, 3]",
+    );
+}
