@@ -61,6 +61,7 @@ fn grid_batch(c: &mut Criterion) {
             coarse: 0,
             movers: false,
             counts: 0,
+            terrain: false,
         },
         ..GridGymConfig::default()
     };

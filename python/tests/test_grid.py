@@ -63,6 +63,18 @@ def test_on_terrain_the_time_reward_charges_each_move_its_seconds(cli):
     assert steps.step(0)[1] == pytest.approx(-0.05)
 
 
+def test_the_egocentric_input_can_show_the_grounds_pace():
+    env = rover_sim.GridEnv("meadow", encoding={"kind": "egocentric", "k": 3, "terrain": True})
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (4 * 9 + 12,)
+    pace = obs[3 * 9 + 12:]
+    # The start (1, 4) on grass: its own cell and its free neighbours are slower than the
+    # gravel track, the fastest ground here.
+    assert 0.8 < pace[4] < 1.0
+    plain = rover_sim.GridEnv("meadow", encoding={"kind": "egocentric", "k": 3})
+    assert plain.reset(seed=0)[0].shape == (3 * 9 + 12,)
+
+
 def rollout(env, seed, steps=300):
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed)

@@ -7,6 +7,7 @@ use crate::grid::Cell;
 
 use super::actions::{Action, MoveEvent};
 use super::grid_env::GridEnv;
+use super::pace::encode_pace;
 
 /// How the agent's situation becomes the network's input vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -57,6 +58,12 @@ pub enum Encoding {
         /// (docs/generalisation.md).
         #[serde(default, skip_serializing_if = "is_zero")]
         counts: u8,
+        /// One more k x k layer, last: the ground's pace of each cell, the quickest cell's
+        /// seconds per metre over its own (1 on the fastest ground, less on slower, 0 where
+        /// blocked or off the grid; 1 on every free cell of a world without terrain): k^2 more
+        /// inputs.
+        #[serde(default, skip_serializing_if = "is_false")]
+        terrain: bool,
     },
     /// `Egocentric` plus the first move of a shortest path to the goal, one-hot (4 more
     /// inputs): an A*-guided policy, a different claim from an unguided one.
@@ -139,8 +146,15 @@ impl Encoding {
             Encoding::OneHotNeighbours => cols * rows + 8,
             Encoding::LocalPatch { k } => 2 * k * k + 4,
             Encoding::Egocentric {
-                k, coarse, movers, ..
-            } => 3 * k * k + 12 + 2 * coarse * coarse + if movers { 2 * k * k } else { 0 },
+                k,
+                coarse,
+                movers,
+                terrain,
+                ..
+            } => {
+                let layers = 3 + 2 * usize::from(movers) + usize::from(terrain);
+                layers * k * k + 12 + 2 * coarse * coarse
+            }
             Encoding::EgocentricGuided { k } => 3 * k * k + 16,
         }
     }
@@ -212,15 +226,20 @@ impl Encoding {
                 coarse,
                 movers,
                 counts,
+                terrain,
             } => {
                 encode_egocentric(env, k, counts, out);
                 let base = 3 * k * k + 12;
                 if coarse > 0 {
                     encode_coarse(env, k, coarse, &mut out[base..]);
                 }
+                let mut at = base + 2 * coarse * coarse;
                 if movers {
-                    let at = base + 2 * coarse * coarse;
                     encode_movers(env, k, &mut out[at..at + 2 * k * k]);
+                    at += 2 * k * k;
+                }
+                if terrain {
+                    encode_pace(env, k, &mut out[at..at + k * k]);
                 }
             }
             Encoding::EgocentricGuided { k } => {
@@ -501,6 +520,7 @@ mod tests {
                 coarse: 0,
                 movers: false,
                 counts: 0,
+                terrain: false,
             },
             Encoding::EgocentricGuided { k: 5 },
         ] {
@@ -560,6 +580,7 @@ mod tests {
             RewardPreset::Shortest,
         );
         let encoding = |counts: u8| Encoding::Egocentric {
+            terrain: false,
             k: 3,
             coarse: 0,
             movers: false,
@@ -622,6 +643,7 @@ mod tests {
             coarse: 3,
             movers: false,
             counts: 0,
+            terrain: false,
         };
         assert_eq!(encoding.dim(9, 9), 3 * 9 + 12 + 18);
         let mut out = vec![0.0; encoding.dim(9, 9)];
@@ -660,6 +682,7 @@ mod tests {
             coarse: 0,
             movers: true,
             counts: 0,
+            terrain: false,
         };
         assert_eq!(encoding.dim(12, 3), 5 * 25 + 12);
         let mut out = vec![0.0; encoding.dim(12, 3)];
@@ -684,6 +707,7 @@ mod tests {
             coarse: 0,
             movers: false,
             counts: 0,
+            terrain: false,
         };
         assert_eq!(plain.dim(12, 3), 3 * 25 + 12);
     }

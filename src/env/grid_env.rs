@@ -37,8 +37,10 @@ pub struct GridEnv {
     goal_distance: Vec<u32>,
     /// The world's movers, when the task is trained with them.
     movers: Option<GridMovers>,
-    /// Under the `time` reward on terrain: the cell costs that weigh each move's reward.
-    move_costs: Option<Arc<CellCosts>>,
+    /// On terrain: the cell costs (the egocentric input's terrain layer shows them).
+    costs: Option<Arc<CellCosts>>,
+    /// Under the `time` reward on terrain, each move's reward is weighted by its seconds.
+    time_reward: bool,
 }
 
 /// `last_moves` entry for "no move yet".
@@ -61,7 +63,8 @@ impl GridEnv {
             last_moves: [NO_MOVE; 2],
             goal_distance: Vec::new(),
             movers: None,
-            move_costs: None,
+            costs: None,
+            time_reward: false,
             grid,
             start,
             goal,
@@ -115,9 +118,8 @@ impl GridEnv {
     /// its terrain's cell costs).
     pub fn for_task(task: &Task, preset: RewardPreset) -> GridEnv {
         let mut env = GridEnv::new(task.grid.clone(), task.start, task.goal, preset);
-        if preset == RewardPreset::Time {
-            env.move_costs = task.terrain.as_ref().map(|t| t.costs.clone());
-        }
+        env.costs = task.terrain.as_ref().map(|t| t.costs.clone());
+        env.time_reward = preset == RewardPreset::Time && env.costs.is_some();
         env
     }
 
@@ -277,7 +279,9 @@ impl GridEnv {
         self.agent = next;
         self.mark_visit(self.grid.index(next));
         let mut reward = self.rewards.reward(event);
-        if let (Some(costs), MoveEvent::Fresh | MoveEvent::Revisit) = (&self.move_costs, event) {
+        if let (true, Some(costs), MoveEvent::Fresh | MoveEvent::Revisit) =
+            (self.time_reward, &self.costs, event)
+        {
             let seconds = costs.move_seconds(from, next, self.grid.index(next));
             reward *= seconds / costs.quickest_move_seconds();
         }
@@ -351,6 +355,11 @@ impl GridEnv {
         &self.grid
     }
 
+    /// The cell costs of the task's terrain (`None`: it has none).
+    pub fn costs(&self) -> Option<&CellCosts> {
+        self.costs.as_deref()
+    }
+
     /// The reward table in use.
     pub fn rewards(&self) -> RewardTable {
         self.rewards
@@ -370,9 +379,9 @@ impl GridEnv {
     /// environment's reward: its moves, or on terrain under `time` its seconds on the cell
     /// costs.
     pub fn path_cost(&self, path: &[Cell]) -> f64 {
-        match &self.move_costs {
-            Some(costs) => costs.path_seconds(&self.grid, path),
-            None => path.len().saturating_sub(1) as f64,
+        match (&self.costs, self.time_reward) {
+            (Some(costs), true) => costs.path_seconds(&self.grid, path),
+            _ => path.len().saturating_sub(1) as f64,
         }
     }
 

@@ -12,6 +12,7 @@ mod encoding;
 #[cfg(test)]
 pub(crate) mod fixtures;
 mod grid_env;
+mod pace;
 mod rewards;
 
 pub use actions::{Action, MoveEvent, Step};

@@ -93,6 +93,11 @@ impl CellCosts {
         self.seconds_per_metre[to_index] * side
     }
 
+    /// The smallest seconds per metre of any free cell (the fastest ground's pace).
+    pub fn quickest_pace(&self) -> f32 {
+        self.fastest
+    }
+
     /// The seconds of the quickest possible move: the fastest cell's pace over the shorter
     /// cell side (the `time` reward's unit).
     pub fn quickest_move_seconds(&self) -> f32 {

@@ -342,6 +342,7 @@ mod tests {
         use crate::env::Encoding;
         use crate::gym::{DriveGym, DriveGymConfig};
         let ego = |coarse, movers, counts| Encoding::Egocentric {
+            terrain: false,
             k: 5,
             coarse,
             movers,

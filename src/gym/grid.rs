@@ -262,6 +262,7 @@ mod tests {
                 coarse: 0,
                 movers: false,
                 counts: 0,
+                terrain: false,
             },
             random_endpoints: 1.0,
             ..GridGymConfig::default()

@@ -281,6 +281,7 @@ impl LearnerConfig {
                 coarse: 0,
                 movers: false,
                 counts: 4,
+                terrain: false,
             },
             hidden: vec![64, 64],
             episodes: 20_000,

@@ -442,6 +442,7 @@ mod tests {
             coarse: 2,
             movers: false,
             counts: 0,
+            terrain: false,
         };
         policy.save(&file, task.grid_size(), "tiny").unwrap();
         let err = Policy::load(&file).unwrap_err().to_string();
