@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Shard;
 use crate::grid::{Cell, Task};
-use crate::report::{ExecutionReport, Report};
+use crate::report::{ExecutionReport, Report, TerrainSummary};
 use crate::rl::TerrainGiven;
 use crate::rundir::RunDir;
 use crate::world::World;
@@ -95,6 +95,9 @@ pub struct WorldMap {
     /// How many movers the world has (its paths are then also driven closed-loop).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub movers: usize,
+    /// The two A* paths on the ground, when the world has terrain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainSummary>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -123,6 +126,7 @@ impl WorldMap {
             start: task.start,
             goal: task.goal,
             shortest_path: task.shortest_moves(),
+            terrain: TerrainSummary::of(task),
             blocked,
             movers: world.movers.len(),
         }

@@ -341,13 +341,22 @@ fn run_line(report: &Report) -> String {
         return report.world.clone();
     };
     let episode = |e: Option<usize>| e.map_or("none".into(), |e| e.to_string());
+    // On terrain the optimum is the fastest path, in seconds.
+    let (path, optimum) = match (&report.terrain, p.path_seconds) {
+        (Some(t), Some(s)) => (
+            format!("{} moves, {s:.1} s", p.path_length),
+            format!("fastest {:.1} s", t.fastest_path_seconds),
+        ),
+        _ => (
+            format!("{} moves", p.path_length),
+            format!("A* {}", report.shortest_path),
+        ),
+    };
     format!(
-        "{} {} seed {}: path {} moves (A* {}, {}), step convergence {}, reward convergence {}, {:.1} s",
+        "{} {} seed {}: path {path} ({optimum}, {}), step convergence {}, reward convergence {}, {:.1} s",
         report.world,
         p.algo,
         p.seed,
-        p.path_length,
-        report.shortest_path,
         p.verdict(),
         episode(p.step_convergence_episode),
         episode(p.reward_convergence_episode),

@@ -50,12 +50,14 @@ pub struct AlgoSummary {
     pub reward: Option<Spread>,
     /// Average paper return after reward convergence, of the runs that converged.
     pub avg_reward: Option<Spread>,
-    /// Runs whose greedy path is exactly the A* length.
+    /// Runs whose greedy path is optimal (the A* length; on terrain as fast as the cost-aware A*).
     pub optimal: usize,
     /// Runs whose greedy path reaches the goal.
     pub reached: usize,
     /// Greedy path moves of the runs that reach the goal.
     pub path: Option<Spread>,
+    /// Their seconds on the ground (terrain only).
+    pub seconds: Option<Spread>,
     /// Training wall time.
     pub train_seconds: Option<Spread>,
 }
@@ -79,6 +81,7 @@ impl AlgoSummary {
             optimal: planners.iter().filter(|p| p.optimal).count(),
             reached: planners.iter().filter(|p| p.reached_goal).count(),
             path: spread_of(&|p| p.reached_goal.then_some(p.path_length as f64)),
+            seconds: spread_of(&|p| p.path_seconds.filter(|_| p.reached_goal)),
             train_seconds: spread_of(&|p| Some(p.train_seconds)),
         }
     }
@@ -174,10 +177,16 @@ fn world_tables(md: &mut String, results: &Results, world: &WorldMap) {
         _ => ("", ""),
     };
     let blocked = world.blocked_count();
+    let ground = world.terrain.as_ref().map_or(String::new(), |t| {
+        format!(
+            " ({:.1} s on its ground); the fastest path {} moves, {:.1} s",
+            t.shortest_path_seconds, t.fastest_path, t.fastest_path_seconds
+        )
+    });
     let _ = writeln!(
         md,
         "## {name}\n\n{} x {} cells, {} blocked ({:.1}%), start {:?}, goal {:?}, A* shortest path \
-         {} moves.\n",
+         {} moves{ground}.\n",
         world.cols,
         world.rows,
         blocked,
@@ -250,20 +259,34 @@ fn reward_convergence_table(md: &mut String, name: &str, summaries: &[AlgoSummar
     }
 }
 
-/// How many runs found the A* length, and their path lengths, beside the paper's paths.
+/// How many runs found the A* length (on terrain: the fastest path's seconds), and their path
+/// lengths (and seconds), beside the paper's paths.
 fn optimal_path_table(md: &mut String, world: &WorldMap, summaries: &[AlgoSummary]) {
     let name = world.name.as_str();
     let _ = writeln!(md, "\n### Optimal path\n");
+    let (rule, seconds_head) = match &world.terrain {
+        None => (
+            format!("in exactly the A* length ({} moves)", world.shortest_path),
+            "",
+        ),
+        Some(t) => (
+            format!(
+                "as fast as the cost-aware A* path on the ground ({} moves, {:.1} s)",
+                t.fastest_path, t.fastest_path_seconds
+            ),
+            " path seconds |",
+        ),
+    };
     let _ = writeln!(
         md,
-        "A run finds the optimal path when its greedy (epsilon = 0) rollout reaches the goal in \
-         exactly the A* length ({} moves). Path moves are over the runs that reach the goal.\n",
-        world.shortest_path
+        "A run finds the optimal path when its greedy (epsilon = 0) rollout reaches the goal \
+         {rule}. Path moves are over the runs that reach the goal.\n"
     );
     let _ = writeln!(
         md,
-        "| algorithm | optimal path | reaches goal | path moves | paper path | train seconds |\n\
-         |---|---|---|---|---|---|"
+        "| algorithm | optimal path | reaches goal | path moves |{seconds_head} paper path | train seconds |\n\
+         |---|---|---|---|{}---|---|",
+        if world.terrain.is_some() { "---|" } else { "" }
     );
     for s in summaries {
         let optimal = |yes: bool| if yes { "optimal" } else { "not optimal" };
@@ -273,9 +296,13 @@ fn optimal_path_table(md: &mut String, world: &WorldMap, summaries: &[AlgoSummar
             (None, Some(a)) => format!("{} (Table 6)", optimal(a.optimal)),
             (None, None) => NONE.into(),
         };
+        let seconds = match world.terrain {
+            Some(_) => format!(" {} |", cell(s.seconds, 1)),
+            None => String::new(),
+        };
         let _ = writeln!(
             md,
-            "| {} | {} of {} | {} of {} | {} | {} | {} |",
+            "| {} | {} of {} | {} of {} | {} |{seconds} {} | {} |",
             s.algo,
             s.optimal,
             s.runs,

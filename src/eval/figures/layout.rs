@@ -641,6 +641,7 @@ mod tests {
             shortest_path: 3,
             blocked: vec![".#.".into(), "...".into()],
             movers: 0,
+            terrain: None,
         }
     }
 
