@@ -211,8 +211,7 @@ fn the_counted_visited_layer_grades_visits_up_to_three() {
     let old: Encoding = serde_json::from_str(r#"{"kind":"egocentric","k":3}"#).unwrap();
     assert_eq!(old, encoding(0));
     assert!(!serde_json::to_string(&old).unwrap().contains("counts"));
-    let new: Encoding =
-        serde_json::from_str(r#"{"kind":"egocentric","k":3,"counts":3}"#).unwrap();
+    let new: Encoding = serde_json::from_str(r#"{"kind":"egocentric","k":3,"counts":3}"#).unwrap();
     assert_eq!(new, encoding(3));
 }
 
