@@ -124,9 +124,9 @@ pub struct LearnerArgs {
     #[arg(long)]
     pub episodes: Option<usize>,
     /// Reward preset the agent learns from: `steps`, `shortest`, `paper` or `time`. Default
-    /// `steps` for the one-hot input (`time` on a world with terrain, for `train` and the main
-    /// job), `shortest` for inputs that show the visited cells (`--set encoding=`; they also
-    /// start every episode at the start): each measured best for its input.
+    /// `steps` for the one-hot input (`time` on a world with terrain), `shortest` for inputs
+    /// that show the visited cells (`--set encoding=`; they also start every episode at the
+    /// start): each measured best for its input.
     #[arg(long, value_enum)]
     pub reward: Option<RewardPreset>,
     /// Override any learner hyperparameter, as KEY=JSON (repeatable), e.g.
