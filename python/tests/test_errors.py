@@ -88,15 +88,18 @@ def test_a_rust_panic_is_a_python_exception_not_an_abort():
 
 
 LONG_STEP = """
-import sys, time, numpy as np, rover_sim
-# 0.01 Hz control: each step is 6,000 physics steps in each of 256 worlds (about 3 s here).
-venv = rover_sim.DriveVectorEnv(256, "crossing", control_hz=0.01, terminate_on_collision=False,
+import signal, sys, time, numpy as np, rover_sim
+# A process started in the background by a shell without job control inherits SIGINT ignored,
+# and Python then installs no handler for it: Ctrl-C must be the user's, whoever started us.
+signal.signal(signal.SIGINT, signal.default_int_handler)
+# 0.01 Hz control: each step is 6,000 physics steps in each of 128 worlds (seconds).
+venv = rover_sim.DriveVectorEnv(128, "crossing", control_hz=0.01, terminate_on_collision=False,
                                 time_limit=1000.0)
 venv.reset(seed=0)
 print("stepping", flush=True)
 start = time.monotonic()
 try:
-    venv.step(np.zeros((256, 2), dtype=np.float32))
+    venv.step(np.zeros((128, 2), dtype=np.float32))
     print("finished", time.monotonic() - start, flush=True)
 except KeyboardInterrupt:
     print("interrupted", time.monotonic() - start, flush=True)
@@ -108,18 +111,8 @@ def test_ctrl_c_during_a_long_vector_step_is_honoured():
     assert proc.stdout.readline().strip() == "stepping"
     time.sleep(0.5)
     sent = time.monotonic()
-    # Ctrl-C, pressed again every 0.3 s while the step runs: in one clean-clone CI run of
-    # 2026-12-22 a 1.5 s step finished with its one SIGINT unanswered (not reproduced in 10
-    # runs since; the cause is not known). The step now lasts about 3 s.
-    for _ in range(10):
-        proc.send_signal(signal.SIGINT)
-        try:
-            out, _ = proc.communicate(timeout=0.3)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    else:
-        out, _ = proc.communicate(timeout=60)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=60)
     waited = time.monotonic() - sent
     assert out.startswith("interrupted"), out
     assert waited < 5.0, f"took {waited:.1f} s to stop"
