@@ -11,21 +11,16 @@ pub(super) fn encode_pace(env: &GridEnv, k: usize, out: &mut [f32]) {
     let grid = env.grid();
     let a = env.agent();
     let half = (k / 2) as i32;
-    let quickest = env.costs().map(|c| c.quickest_pace());
+    let costs = env.costs();
     let mut i = 0;
     for dr in -half..=half {
         for dc in -half..=half {
             let (c, r) = (a.col as i32 + dc, a.row as i32 + dr);
-            out[i] = if !grid.contains(c, r) || grid.is_blocked(Cell::new(c as u16, r as u16)) {
-                0.0
-            } else {
-                match (env.costs(), quickest) {
-                    (Some(costs), Some(q)) => {
-                        let index = grid.index(Cell::new(c as u16, r as u16));
-                        q / costs.seconds_per_metre(index)
-                    }
-                    _ => 1.0,
-                }
+            let cell = Cell::new(c as u16, r as u16);
+            out[i] = match costs {
+                _ if !grid.contains(c, r) || grid.is_blocked(cell) => 0.0,
+                Some(costs) => costs.quickest_pace() / costs.seconds_per_metre(grid.index(cell)),
+                None => 1.0,
             };
             i += 1;
         }

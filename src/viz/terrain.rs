@@ -34,12 +34,7 @@ pub(super) fn log_terrain(
     let grid = &task.grid;
     let cells = grid.cols() * grid.rows();
     let (mut tint, mut cost) = (vec![0u8; 4 * cells], vec![0u8; 4 * cells]);
-    let fastest = plan
-        .costs
-        .all_seconds_per_metre()
-        .iter()
-        .copied()
-        .fold(f32::INFINITY, f32::min);
+    let fastest = plan.costs.quickest_pace();
     for i in 0..cells {
         let p = 4 * pixel_index(grid, grid.cell_of_index(i));
         if let Some(g) = plan.costs.ground(i) {

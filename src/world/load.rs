@@ -9,6 +9,7 @@ use rapier2d::parry::query::{self, ShapeCastOptions};
 use rapier2d::parry::shape::{Ball, Shape};
 
 use super::obstacle_index::ObstacleIndex;
+use super::shape::{check_finite, check_positive};
 use super::{Behaviour, Mover, World, bundled};
 use crate::error::{MoverProblem, WorldError, WorldProblem};
 
@@ -465,26 +466,14 @@ impl World {
             );
         }
         finite.extend(positive_obstacle.iter().cloned());
-        if let Some((field, value)) = finite.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(WorldProblem::NotFinite {
-                field: field.clone(),
-                value: *value as f64,
-            });
-        }
+        check_finite(&finite)?;
         if self.rover.margin < 0.0 {
             return Err(WorldProblem::NotPositive {
                 field: "rover.margin".into(),
                 value: self.rover.margin as f64,
             });
         }
-        let all_positive = positive.iter().chain(positive_obstacle.iter());
-        if let Some((field, value)) = all_positive.clone().find(|(_, v)| *v <= 0.0) {
-            return Err(WorldProblem::NotPositive {
-                field: field.clone(),
-                value: *value as f64,
-            });
-        }
-        Ok(())
+        check_positive(positive.iter().chain(&positive_obstacle))
     }
 }
 

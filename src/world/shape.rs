@@ -5,6 +5,7 @@ use rapier2d::parry::math::{Pose, Vector};
 use rapier2d::parry::shape::{ConvexPolygon, SharedShape};
 
 use super::{Mover, MoverShape, Obstacle};
+use crate::error::WorldProblem;
 
 /// Most vertices a polygon obstacle may have (parry's convex polygon tests are linear in them).
 pub const MAX_POLYGON_POINTS: usize = 1024;
@@ -115,6 +116,33 @@ impl Obstacle {
                 }
             }
         }
+    }
+}
+
+/// The first of the named `fields` (as [`Obstacle::number_fields`] lists them) that is not a
+/// finite number, as the world's error.
+pub(super) fn check_finite<'a>(
+    fields: impl IntoIterator<Item = &'a (String, f32)>,
+) -> Result<(), WorldProblem> {
+    match fields.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((field, value)) => Err(WorldProblem::NotFinite {
+            field: field.clone(),
+            value: f64::from(*value),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The first of the named `fields` that is not strictly positive, as the world's error.
+pub(super) fn check_positive<'a>(
+    fields: impl IntoIterator<Item = &'a (String, f32)>,
+) -> Result<(), WorldProblem> {
+    match fields.into_iter().find(|(_, v)| *v <= 0.0) {
+        Some((field, value)) => Err(WorldProblem::NotPositive {
+            field: field.clone(),
+            value: f64::from(*value),
+        }),
+        None => Ok(()),
     }
 }
 

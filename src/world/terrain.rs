@@ -7,7 +7,7 @@ use rapier2d::parry::math::{Pose, Vector};
 use rapier2d::parry::shape::SharedShape;
 
 use super::ground::{Ground, GroundProps};
-use super::spec::{World, Zone};
+use super::spec::World;
 
 /// The terrain of a world as placed parry shapes, for the questions asked many times a
 /// second: which ground is at a point.
@@ -20,20 +20,16 @@ pub struct TerrainMap {
 impl TerrainMap {
     /// The world's zones and default ground.
     pub fn new(world: &World) -> TerrainMap {
-        TerrainMap::of(&world.terrain, world.ground)
-    }
-
-    /// These zones over this default ground.
-    pub fn of(zones: &[Zone], default: Option<Ground>) -> TerrainMap {
         TerrainMap {
-            zones: zones
+            zones: world
+                .terrain
                 .iter()
                 .map(|z| {
                     let (pose, shape) = z.shape.shape();
                     (pose, shape, z.ground)
                 })
                 .collect(),
-            default,
+            default: world.ground,
         }
     }
 
@@ -72,7 +68,7 @@ impl std::fmt::Debug for TerrainMap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::Obstacle;
+    use crate::world::{Obstacle, Zone};
 
     #[test]
     fn later_zones_win_and_the_default_fills_the_rest() {

@@ -2,6 +2,7 @@
 //! numbers in range, every zone's outline a valid Box, Circle or convex Polygon that lies
 //! within the arena, and no more zones than the limit.
 
+use super::shape::{check_finite, check_positive};
 use super::{Ground, World, Zone};
 use crate::error::WorldProblem;
 
@@ -35,18 +36,8 @@ impl World {
         let prefix = format!("terrain[{index}].shape");
         zone.shape
             .number_fields(&prefix, &mut finite, &mut positive);
-        if let Some((field, value)) = finite.iter().chain(&positive).find(|(_, v)| !v.is_finite()) {
-            return Err(WorldProblem::NotFinite {
-                field: field.clone(),
-                value: f64::from(*value),
-            });
-        }
-        if let Some((field, value)) = positive.iter().find(|(_, v)| *v <= 0.0) {
-            return Err(WorldProblem::NotPositive {
-                field: field.clone(),
-                value: f64::from(*value),
-            });
-        }
+        check_finite(finite.iter().chain(&positive))?;
+        check_positive(&positive)?;
         zone.shape
             .check_outline()
             .map_err(|reason| WorldProblem::BadZone { index, reason })?;
