@@ -67,22 +67,20 @@ pub(super) fn grow_terrain(world: &mut World, rng: &mut impl Rng) {
     let tracks: Vec<Obstacle> = (0..rng.random_range(1..=2))
         .map(|_| band(world, rng.random_bool(0.5), rng.random_range(1.5..2.5), rng))
         .collect();
-    let gravel = |shape| Zone {
-        shape,
-        ground: Ground::Gravel,
-    };
-    world.terrain = zones.clone();
-    world.terrain.extend(tracks.iter().cloned().map(gravel));
+    // The pond goes under the tracks (a track over it is a causeway).
+    let (at, has_pond) = (zones.len(), pond.is_some());
     if let Some(water) = pond {
-        let mut wet = zones;
-        wet.push(Zone {
+        zones.push(Zone {
             shape: water,
             ground: Ground::Water,
         });
-        wet.extend(tracks.into_iter().map(gravel));
-        let before = std::mem::replace(&mut world.terrain, wet);
-        if world.validate().is_err() || Task::new(world).is_err() {
-            world.terrain = before;
-        }
+    }
+    zones.extend(tracks.into_iter().map(|shape| Zone {
+        shape,
+        ground: Ground::Gravel,
+    }));
+    world.terrain = zones;
+    if has_pond && (world.validate().is_err() || Task::new(world).is_err()) {
+        world.terrain.remove(at);
     }
 }
