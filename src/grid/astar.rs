@@ -146,6 +146,36 @@ pub fn distances_from(grid: &OccupancyGrid, from: Cell) -> Vec<u32> {
     distance
 }
 
+/// The cost of the cheapest way from every cell to `to` over free 4-neighbours when entering
+/// the cell of row-major index `j` costs `enter[j]` (at least one), by Dijkstra's algorithm
+/// (`u32::MAX`: unreachable; a blocked `to` is reached from nowhere). With every entry one it
+/// is the breadth-first moves of [`distances_from`].
+pub fn entry_costs_to(grid: &OccupancyGrid, to: Cell, enter: &[u32]) -> Vec<u32> {
+    let mut cost = vec![u32::MAX; grid.cols() * grid.rows()];
+    if grid.is_blocked(to) {
+        return cost;
+    }
+    let mut open = BinaryHeap::new();
+    cost[grid.index(to)] = 0;
+    open.push(Reverse((0u32, grid.index(to))));
+    while let Some(Reverse((c, i))) = open.pop() {
+        if c > cost[i] {
+            continue;
+        }
+        let cell = grid.cell_of_index(i);
+        // Reaching `cell` from a neighbour costs entering `cell`.
+        let through = c + enter[i].max(1);
+        for next in grid.free_neighbours(cell) {
+            let j = grid.index(next);
+            if through < cost[j] {
+                cost[j] = through;
+                open.push(Reverse((through, j)));
+            }
+        }
+    }
+    cost
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -205,6 +235,47 @@ mod tests {
                 Some(p) => assert_eq!((p.len() - 1) as u32, bfs),
                 None => assert_eq!(bfs, u32::MAX),
             }
+        }
+    }
+
+    #[test]
+    fn entry_costs_are_the_breadth_first_moves_at_one_and_a_fixed_point_otherwise() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..40 {
+            let (cols, rows) = (rng.random_range(2..12), rng.random_range(2..12));
+            let blocked: Vec<bool> = (0..cols * rows).map(|_| rng.random_bool(0.25)).collect();
+            let grid = OccupancyGrid::from_blocked(cols, rows, 1.0, blocked);
+            let to = Cell::new(
+                rng.random_range(0..cols as u16),
+                rng.random_range(0..rows as u16),
+            );
+            let ones = vec![1; cols * rows];
+            assert_eq!(entry_costs_to(&grid, to, &ones), distances_from(&grid, to));
+            // Random entry costs: relaxing every move until nothing changes gives the same.
+            let enter: Vec<u32> = (0..cols * rows).map(|_| rng.random_range(1..6)).collect();
+            let mut cost = vec![u32::MAX; cols * rows];
+            if !grid.is_blocked(to) {
+                cost[grid.index(to)] = 0;
+            }
+            let mut changed = true;
+            while changed {
+                changed = false;
+                for i in 0..cols * rows {
+                    let cell = grid.cell_of_index(i);
+                    if grid.is_blocked(cell) || cost[i] == u32::MAX {
+                        continue;
+                    }
+                    for next in grid.free_neighbours(cell) {
+                        let j = grid.index(next);
+                        if cost[i] + enter[i] < cost[j] {
+                            cost[j] = cost[i] + enter[i];
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            assert_eq!(entry_costs_to(&grid, to, &enter), cost);
         }
     }
 }

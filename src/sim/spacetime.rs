@@ -1,14 +1,17 @@
-//! Space-time A*: a shortest path in moves on the static grid that also keeps out of where
-//! movers are predicted to be. States are (cell, step); each step the rover moves to a
-//! 4-neighbour or waits, taking one move's time; a state is forbidden when its cell is
-//! predicted occupied at that step, and a move when it swaps cells with something coming the
-//! other way. A step costs one, plus an extra cost of the cell and step it ends in (the
-//! navigator's traffic, cells where movers have been seen, and its softer predictions), so
-//! that of two equally fast ways the one that spends fewer steps where movers go is taken.
-//! Beyond the prediction horizon nothing is known, so the cost to go is the static distance,
-//! which is also the (exact beyond the horizon, and consistent since every step costs at
-//! least one) heuristic: the first horizon or goal state taken off the queue is the cheapest.
-//! Written here because it is forty lines over the grid's own types.
+//! Space-time A*: a quickest path on the static grid that also keeps out of where movers are
+//! predicted to be. States are (cell, step); each step the rover moves to a 4-neighbour or
+//! waits, taking one move's time on the quickest ground; entering a cell whose ground is
+//! slower takes that cell's whole number of steps (`duration`, one everywhere on a world
+//! without terrain), and the rover is counted in the entered cell for all of them. A state is
+//! forbidden when its cell is predicted occupied at that step, and a move when it swaps cells
+//! with something coming the other way. A step costs one, plus an extra cost of the cell and
+//! step it ends in (the navigator's traffic, cells where movers have been seen, and its
+//! softer predictions), so that of two equally fast ways the one that spends fewer steps
+//! where movers go is taken. Beyond the prediction horizon nothing is known, so the cost to go
+//! is the static steps to the goal (the durations summed along the quickest way), which is
+//! also the (exact beyond the horizon, and consistent since every move into a cell costs at
+//! least its duration) heuristic: the first horizon or goal state taken off the queue is the
+//! cheapest. Written here because it is a page over the grid's own types.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -96,12 +99,14 @@ impl Visited<'_> {
     }
 
     /// The cells from the start to state `s` (one per step), then downhill on the static
-    /// `distance` beyond the horizon to `goal`; `None` if that descent is cut off.
+    /// steps to the goal `distance` beyond the horizon to `goal` (a cell entered after one
+    /// whose distance is its own plus its `duration`); `None` if that descent is cut off.
     fn path_to(
         &self,
         s: usize,
         grid: &OccupancyGrid,
         distance: &[u32],
+        duration: &impl Fn(usize) -> usize,
         goal: Cell,
     ) -> Option<Vec<Cell>> {
         let n = grid.cols() * grid.rows();
@@ -116,12 +121,37 @@ impl Visited<'_> {
         let mut last = cell;
         while last != goal {
             let here = distance[grid.index(last)];
-            last = grid
-                .free_neighbours(last)
-                .find(|c| distance[grid.index(*c)] < here)?;
+            last = grid.free_neighbours(last).find(|c| {
+                let j = grid.index(*c);
+                distance[j] != u32::MAX && distance[j] + duration(j) as u32 == here
+            })?;
             cells.push(last);
         }
         Some(cells)
+    }
+
+    /// Records waiting in cell `index` over `steps` after state `s` (reached at cost `g`),
+    /// each step costing one plus `extra(step, index)`, where that is cheaper than what was
+    /// known; returns the last state of the wait (`s` itself for no steps).
+    fn waits(
+        &mut self,
+        s: usize,
+        g: u32,
+        index: usize,
+        steps: std::ops::RangeInclusive<usize>,
+        n: usize,
+        extra: &impl Fn(usize, usize) -> u32,
+    ) -> usize {
+        let (mut from, mut waited) = (s, g);
+        for k in steps {
+            let wait = k * n + index;
+            waited += 1 + extra(k, index);
+            if self.cost(wait) > waited {
+                self.set(wait, from, waited);
+            }
+            from = wait;
+        }
+        from
     }
 
     /// Whether state `s` was reached by waiting in its cell ever since the start (of `n`
@@ -161,9 +191,10 @@ impl Planner {
         }
     }
 
-    /// The cheapest way from `start` to `goal` (one entry per step, so a wait repeats a
-    /// cell), avoiding `occupancy`; after the horizon it follows the static shortest path.
-    /// A step within the horizon costs one plus `extra(step, index)` of the cell it ends in. A
+    /// The cheapest way from `start` to `goal` (one entry per step, so a wait or a slow move
+    /// repeats a cell), avoiding `occupancy`; after the horizon it follows the static quickest
+    /// way down `distance` (the steps to the goal). Entering the cell of row-major index `j`
+    /// takes `duration(j)` steps (at least one), each costing one plus `extra(step, j)`. A
     /// first move into `next` may only start after `turn_steps(next)` steps in `start`
     /// (turning in place toward it). `None` when every way is blocked within the horizon.
     #[allow(clippy::too_many_arguments)]
@@ -175,6 +206,7 @@ impl Planner {
         start: Cell,
         goal: Cell,
         turn_steps: impl Fn(Cell) -> usize,
+        duration: impl Fn(usize) -> usize,
         extra: impl Fn(usize, usize) -> u32,
     ) -> Option<Vec<Cell>> {
         let n = grid.cols() * grid.rows();
@@ -188,12 +220,12 @@ impl Planner {
         };
         let open = &mut self.open;
         open.clear();
-        let state = |cell: Cell, step: usize| step * n + grid.index(cell);
+        let state = |index: usize, step: usize| step * n + index;
         let d0 = *distance.get(grid.index(start))?;
         if d0 == u32::MAX {
             return None;
         }
-        let first = state(start, 0);
+        let first = state(grid.index(start), 0);
         visited.set(first, first, 0);
         open.push((Reverse(d0), Reverse(first as u32)));
         while let Some((Reverse(f), Reverse(s))) = open.pop() {
@@ -206,46 +238,57 @@ impl Planner {
             }
             let cell = grid.cell_of_index(index);
             if cell == goal || step == horizon {
-                return visited.path_to(s, grid, distance, goal);
+                return visited.path_to(s, grid, distance, &duration, goal);
             }
             // Still in the start cell since the start (only waits so far)?
             let at_start = cell == start && visited.only_waited(s, n);
             let moves = grid.free_neighbours(cell).chain(std::iter::once(cell));
             for next in moves {
                 let j = grid.index(next);
+                if distance[j] == u32::MAX {
+                    continue;
+                }
                 // Turning toward `next` first: the move starts later.
                 let delay = if at_start && next != start {
                     turn_steps(next)
                 } else {
                     0
                 };
-                let arrive = step + 1 + delay;
-                if arrive > horizon {
+                let depart = step + delay;
+                if depart >= horizon {
                     continue;
                 }
-                let to = state(next, arrive);
+                // In `next` from the step after departing until arriving (cut at the horizon).
+                let enter = if next == cell { 1 } else { duration(j).max(1) };
+                let arrive = (depart + enter).min(horizon);
                 // Swapping cells with something coming the other way is a collision too.
                 let swap =
-                    next != cell && occupancy.at(arrive - 1, j) && occupancy.at(arrive, index);
-                let turning: u32 = (step + 1..=step + delay).map(|k| 1 + extra(k, index)).sum();
-                let cost = g + turning + 1 + extra(arrive, j);
-                if visited.cost(to) <= cost
-                    || (step + 1..=step + delay).any(|k| occupancy.at(k, index))
-                    || occupancy.at(arrive, j)
-                    || swap
-                    || distance[j] == u32::MAX
+                    next != cell && occupancy.at(depart, j) && occupancy.at(depart + 1, index);
+                if swap
+                    || (step + 1..=depart).any(|k| occupancy.at(k, index))
+                    || (depart + 1..=arrive).any(|k| occupancy.at(k, j))
                 {
                     continue;
                 }
-                // The turning steps are waits in the start cell.
-                let (mut from, mut waited) = (s, g);
-                for k in step + 1..=step + delay {
-                    let wait = state(start, k);
-                    waited += 1 + extra(k, index);
-                    if visited.cost(wait) > waited {
-                        visited.set(wait, from, waited);
+                let cost_in = |i: usize, steps: std::ops::RangeInclusive<usize>| -> u32 {
+                    steps.map(|k| 1 + extra(k, i)).sum()
+                };
+                let cost =
+                    g + cost_in(index, step + 1..=depart) + cost_in(j, depart + 1..=depart + enter);
+                let to = state(j, arrive);
+                if visited.cost(to) <= cost {
+                    continue;
+                }
+                // The turning steps are waits in the start cell, the slow move's steps but
+                // its last are spent in `next`.
+                let mut from = visited.waits(s, g, index, step + 1..=depart, n, &extra);
+                let entered = visited.cost(from) + 1 + extra(depart + 1, j);
+                if depart + 1 < arrive {
+                    let first_in = state(j, depart + 1);
+                    if visited.cost(first_in) > entered {
+                        visited.set(first_in, from, entered);
                     }
-                    from = wait;
+                    from = visited.waits(first_in, entered, j, depart + 2..=arrive - 1, n, &extra);
                 }
                 visited.set(to, from, cost);
                 open.push((Reverse(cost + distance[j]), Reverse(to as u32)));
@@ -283,6 +326,7 @@ mod tests {
                 Cell::new(0, 1),
                 goal,
                 |_| 0,
+                |_| 1,
                 |_, _| 0,
             )
             .unwrap();
@@ -308,6 +352,7 @@ mod tests {
                 Cell::new(1, 1),
                 goal,
                 |_| 0,
+                |_| 1,
                 |_, _| 0,
             )
             .unwrap();
@@ -339,6 +384,7 @@ mod tests {
                 Cell::new(0, 1),
                 goal,
                 |_| 2,
+                |_| 1,
                 |_, _| 0,
             )
             .unwrap();
@@ -378,6 +424,7 @@ mod tests {
                     start,
                     goal,
                     |_| 0,
+                    |_| 1,
                     |_, i| if i == gap { extra } else { 0 },
                 )
                 .unwrap()
@@ -390,5 +437,49 @@ mod tests {
         assert_eq!(round.len(), 5, "{round:?}");
         assert!(!round.contains(&Cell::new(2, 1)), "{round:?}");
         assert_eq!(round.last(), Some(&goal));
+    }
+
+    #[test]
+    fn a_slow_cell_takes_its_steps_and_is_avoided_when_the_detour_is_quicker() {
+        let grid = gap_field();
+        let (start, goal) = (Cell::new(2, 0), Cell::new(2, 2));
+        let gap = grid.index(Cell::new(2, 1));
+        let enter =
+            |slow: u32| -> Vec<u32> { (0..15).map(|i| if i == gap { slow } else { 1 }).collect() };
+        let plan = |slow: u32, occupancy: &Occupancy| {
+            let d = crate::grid::entry_costs_to(&grid, goal, &enter(slow));
+            Planner::new()
+                .plan(
+                    &grid,
+                    &d,
+                    occupancy,
+                    start,
+                    goal,
+                    |_| 0,
+                    |i| if i == gap { slow as usize } else { 1 },
+                    |_, _| 0,
+                )
+                .unwrap()
+        };
+        let free = Occupancy::new(15, 8);
+        // Two steps in the gap: three in all, quicker than the four-move detour.
+        assert_eq!(
+            plan(2, &free),
+            vec![start, Cell::new(2, 1), Cell::new(2, 1), goal]
+        );
+        // Four: the detour is quicker.
+        let round = plan(4, &free);
+        assert_eq!(round.len(), 5, "{round:?}");
+        assert!(!round.contains(&Cell::new(2, 1)), "{round:?}");
+        // Something in the gap at step 2 meets a rover still crossing it, though a unit move
+        // would have left it by then: the slow rover goes round.
+        let mut occupancy = Occupancy::new(15, 8);
+        occupancy.mark(2, gap);
+        assert_eq!(plan(1, &occupancy)[1], Cell::new(2, 1));
+        let round = plan(2, &occupancy);
+        for (step, cell) in round.iter().enumerate() {
+            assert!(!occupancy.at(step, grid.index(*cell)), "{round:?}");
+        }
+        assert_eq!(round.len(), 5, "{round:?}");
     }
 }

@@ -8,7 +8,7 @@ use super::config::NavigatorConfig;
 use super::guard::guard_for;
 use super::perception::{Guard, Perception, Repair, ReplanReason};
 use super::prediction::Prediction;
-use super::repairs::{Now, Repairs};
+use super::repairs::{Now, Repairs, entry_steps};
 use super::tracking::Picture;
 use crate::grid::{Cell, OccupancyGrid};
 use crate::sim::lidar::Lidar;
@@ -28,7 +28,7 @@ pub struct Navigator<'a> {
     prediction: Prediction,
     /// The plan and its repairs.
     repairs: Repairs<'a>,
-    /// The fewest static moves to the goal the rover has been at, and since when.
+    /// The fewest static steps to the goal the rover has been at, and since when.
     closest: (u32, f64),
     next_scan: f64,
     next_replan: f64,
@@ -73,6 +73,11 @@ impl<'a> Navigator<'a> {
                 repair,
                 rover_radius,
                 step_s,
+                if config.weigh_ground {
+                    entry_steps(world, grid, speed)
+                } else {
+                    vec![1; n]
+                },
             ),
             lidar,
             grid,
@@ -114,10 +119,12 @@ impl<'a> Navigator<'a> {
             heading: state.heading,
         };
         self.repairs.follow(here);
-        let to_go = self.repairs.moves_to_goal(here);
+        let to_go = self.repairs.steps_to_goal(here);
         if to_go < self.closest.0 {
             self.closest = (to_go, t);
         }
+        self.repairs
+            .set_impatient(t - self.closest.1 > self.config.patience_s as f64);
         let mut repaired = None;
         let mut due = false;
         let scanned = t + 1e-9 >= self.next_scan;

@@ -64,6 +64,12 @@ pub struct NavigatorConfig {
     /// Seconds without coming closer to the goal (in static moves) before `back_run_cost`
     /// applies.
     pub patience_s: f32,
+    /// On a world with terrain the repairs count the steps each cell's ground allows, as the
+    /// static plan counts its seconds (false: every move one step, whatever the ground). On
+    /// four meadow worlds with one mover each, 10 seeds, both reached the goal 40 of 40 times,
+    /// in 72 s on average weighing the ground and 96 s without
+    /// (docs/results/terrain/movers.md).
+    pub weigh_ground: bool,
     /// Getting out of the way is not held up by the guard.
     pub escape_ignores_guard: bool,
     /// When the guard stops the rover getting out of the way, another way out that keeps out
@@ -104,6 +110,7 @@ impl Default for NavigatorConfig {
             predict_both_ways: true,
             back_run_cost: 8,
             patience_s: 20.0,
+            weigh_ground: true,
             escape_ignores_guard: false,
             reroute_stopped_escape: true,
             escape_in_time: true,

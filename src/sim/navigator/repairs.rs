@@ -3,7 +3,11 @@
 //! otherwise space-time A* with the picture's traffic and the prediction's runs back as
 //! costs), the way out of the way when no repair exists, and the waypoints of a new path.
 //! It reads the picture and the prediction it is given and returns each repair as a
-//! [`Replan`] with its waypoints.
+//! [`Replan`] with its waypoints. On a world with terrain a move into a cell takes the steps
+//! its ground allows ([`entry_steps`]): the repairs, the check that the plan meets nothing
+//! and the cost to go all count them, so a repair weighs the ground as the static plan does;
+//! but once the rover has come no closer to the goal for `patience_s`, the repairs count
+//! moves (any way out of the movers' way will do) until it comes closer again.
 
 use rapier2d::prelude::Vector;
 
@@ -11,9 +15,30 @@ use super::config::NavigatorConfig;
 use super::perception::{Repair, Replan, ReplanReason};
 use super::prediction::Prediction;
 use super::tracking::Picture;
-use crate::grid::{Cell, OccupancyGrid};
+use crate::grid::{Cell, CellCosts, OccupancyGrid};
 use crate::sim::spacetime;
 use crate::sim::waypoints::Waypoints;
+use crate::world::World;
+
+/// The steps of a move into each cell (row-major) for a rover cruising at `speed` (m/s) whose
+/// moves take one step on ground that allows that speed: the cell's seconds per metre times
+/// `speed`, rounded, at least one; one everywhere on a world without terrain.
+pub(super) fn entry_steps(world: &World, grid: &OccupancyGrid, speed: f32) -> Vec<u32> {
+    let n = grid.cols() * grid.rows();
+    match CellCosts::of(world, grid) {
+        None => vec![1; n],
+        Some(costs) => (0..n)
+            .map(|i| {
+                let steps = (costs.seconds_per_metre(i) * speed).round();
+                if steps.is_finite() {
+                    steps.max(1.0) as u32
+                } else {
+                    1
+                }
+            })
+            .collect(),
+    }
+}
 
 /// The moment of a repair: the time, the rover's cell, position and heading.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +56,22 @@ pub(super) struct Now {
 /// A repair that changed the plan: the waypoints to follow and its record.
 pub(super) type Repaired = (Waypoints, Replan);
 
+/// What a move costs the repairs, in steps: entering each cell (row-major), and the static
+/// steps to the goal from every cell.
+struct Steps {
+    enter: Vec<u32>,
+    distance: Vec<u32>,
+}
+
+impl Steps {
+    fn new(grid: &OccupancyGrid, goal: Cell, enter: Vec<u32>) -> Steps {
+        Steps {
+            distance: crate::grid::entry_costs_to(grid, goal, &enter),
+            enter,
+        }
+    }
+}
+
 /// The plan and what repairs it.
 pub(super) struct Repairs<'a> {
     config: NavigatorConfig,
@@ -38,8 +79,12 @@ pub(super) struct Repairs<'a> {
     goal: Cell,
     goal_point: Vector,
     repair: &'a mut dyn Repair,
-    /// Static moves to the goal from every cell.
-    distance: Vec<u32>,
+    /// Steps weighed by the ground ([`entry_steps`]).
+    weighed: Steps,
+    /// Every move one step, for an impatient rover.
+    moves: Steps,
+    /// The rover has come no closer to the goal for `patience_s`: the repairs count moves.
+    impatient: bool,
     rover_radius: f32,
     /// Seconds per move of the plan.
     step_s: f32,
@@ -57,7 +102,7 @@ pub(super) struct Repairs<'a> {
 impl<'a> Repairs<'a> {
     /// Following `plan` on the static `grid` to `goal` (whose point is `goal_point`), repairs
     /// proposed by `repair`, for a rover of radius `rover_radius` (m) whose moves take
-    /// `step_s` (s).
+    /// `step_s` (s) on the quickest ground and `enter[j]` steps into cell `j`.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
         config: NavigatorConfig,
@@ -68,6 +113,7 @@ impl<'a> Repairs<'a> {
         repair: &'a mut dyn Repair,
         rover_radius: f32,
         step_s: f32,
+        enter: Vec<u32>,
     ) -> Repairs<'a> {
         Repairs {
             config,
@@ -75,15 +121,31 @@ impl<'a> Repairs<'a> {
             goal,
             goal_point,
             repair,
-            // Moves are undirected, so the distances from the goal are the distances to it.
-            distance: crate::grid::distances_from(grid, goal),
+            plan: plan.to_vec(),
+            moves: Steps::new(grid, goal, vec![1; enter.len()]),
+            weighed: Steps::new(grid, goal, enter),
+            impatient: false,
             rover_radius,
             step_s,
-            plan: plan.to_vec(),
             progress: 0,
             planner: spacetime::Planner::new(),
             waiting: false,
             escaping: false,
+        }
+    }
+
+    /// Whether the repairs count moves instead of the ground's steps (the rover has come no
+    /// closer to the goal for `patience_s`).
+    pub(super) fn set_impatient(&mut self, impatient: bool) {
+        self.impatient = impatient;
+    }
+
+    /// The steps the repairs count: the ground's, or moves when impatient.
+    fn steps(&self) -> &Steps {
+        if self.impatient {
+            &self.moves
+        } else {
+            &self.weighed
         }
     }
 
@@ -97,9 +159,9 @@ impl<'a> Repairs<'a> {
         self.escaping
     }
 
-    /// Static moves from `cell` to the goal.
-    pub(super) fn moves_to_goal(&self, cell: Cell) -> u32 {
-        self.distance[self.grid.index(cell)]
+    /// Static steps from `cell` to the goal.
+    pub(super) fn steps_to_goal(&self, cell: Cell) -> u32 {
+        self.weighed.distance[self.grid.index(cell)]
     }
 
     /// The cell of the plan after the rover's.
@@ -116,12 +178,16 @@ impl<'a> Repairs<'a> {
         }
     }
 
-    /// Whether the plan, one cell per step from the rover's, meets an occupied cell.
+    /// The plan from the rover's cell on, one entry per step: each cell after the rover's for
+    /// the steps of entering it.
+    fn remaining(&self) -> Vec<Cell> {
+        let cells = &self.plan[self.progress.min(self.plan.len() - 1)..];
+        timed(self.grid, &self.steps().enter, cells)
+    }
+
+    /// Whether the plan, from the rover's cell, meets an occupied cell.
     pub(super) fn plan_conflicts(&self, prediction: &Prediction) -> bool {
-        prediction.conflicts(
-            self.grid,
-            &self.plan[self.progress.min(self.plan.len() - 1)..],
-        )
+        prediction.conflicts(self.grid, &self.remaining())
     }
 
     /// Whole steps the rover spends turning in place from `heading` toward the move from
@@ -158,6 +224,7 @@ impl<'a> Repairs<'a> {
             snapshot.set_blocked(here, false);
             self.repair
                 .propose(&snapshot, here, self.goal)
+                .map(|(cells, planner)| (timed(self.grid, &self.steps().enter, &cells), planner))
                 .filter(|(cells, _)| !prediction.conflicts(self.grid, cells))
         } else {
             None
@@ -186,11 +253,11 @@ impl<'a> Repairs<'a> {
             return None;
         }
         // A periodic repair of a plan that still works is taken only when it is clearly
-        // shorter: equally good plans would otherwise take turns with every scan.
+        // quicker: equally good plans would otherwise take turns with every scan.
         if reason == ReplanReason::Periodic
             && !self.waiting
             && !self.plan_conflicts(prediction)
-            && timed.len() + self.config.switch_margin_steps >= remaining.len()
+            && timed.len() + self.config.switch_margin_steps >= self.remaining().len()
         {
             return None;
         }
@@ -227,13 +294,20 @@ impl<'a> Repairs<'a> {
             }
             cost
         };
+        let steps = if self.impatient {
+            &self.moves
+        } else {
+            &self.weighed
+        };
+        let enter = &steps.enter;
         self.planner.plan(
             self.grid,
-            &self.distance,
+            &steps.distance,
             prediction.occupancy(),
             here,
             self.goal,
             turn_steps,
+            |j| enter[j] as usize,
             extra,
         )
     }
@@ -405,6 +479,19 @@ impl<'a> Repairs<'a> {
     }
 }
 
+/// `cells` one entry per step: the first once, each after it for the `enter` steps of
+/// entering it (row-major).
+fn timed(grid: &OccupancyGrid, enter: &[u32], cells: &[Cell]) -> Vec<Cell> {
+    let mut timed: Vec<Cell> = cells.first().copied().into_iter().collect();
+    for cell in cells.iter().skip(1) {
+        timed.extend(std::iter::repeat_n(
+            *cell,
+            enter[grid.index(*cell)] as usize,
+        ));
+    }
+    timed
+}
+
 /// The cells of the breadth-first states from `start` to `end` (states `step * n + cell`),
 /// `start`'s first, following `came_from`.
 fn path_to(grid: &OccupancyGrid, came_from: &[usize], start: usize, end: usize) -> Vec<Cell> {
@@ -446,6 +533,7 @@ mod tests {
             repair,
             0.3,
             step_s,
+            vec![1; grid.cols() * grid.rows()],
         )
     }
 
