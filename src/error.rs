@@ -452,6 +452,20 @@ pub struct ConfigError {
     pub rule: String,
 }
 
+/// A grid too large for the whole-map planner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "the whole-map planner takes grids of at most {max} x {max} cells; this one is {cols} x {rows}"
+)]
+pub struct MapTooLarge {
+    /// The grid's columns.
+    pub cols: usize,
+    /// The grid's rows.
+    pub rows: usize,
+    /// The largest side it takes.
+    pub max: usize,
+}
+
 /// A shard that is not `k/n` with 1 <= k <= n.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("--shard {0}: expected k/n with 1 <= k <= n, e.g. 2/8")]

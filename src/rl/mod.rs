@@ -1,7 +1,8 @@
 //! The deep-RL planners: one learner with composable parts (target rule, replay, n-step,
 //! loss, action mask), the eight presets over it, the Q-network, the replay memories,
 //! convergence metrics, whole training runs (on one world or a set of them), Q-maps, saved
-//! policies, and planners judged among a world's movers on the grid.
+//! policies, planners judged among a world's movers on the grid, and the whole-map planner's
+//! value-propagation network (`vprop`).
 pub use among_movers::{
     ASTAR_BLIND, ASTAR_REPLAN, MoverRun, astar_blind_among_movers, astar_replanning_among_movers,
     policy_among_movers, summarise,
@@ -30,4 +31,5 @@ mod qmap;
 pub mod replay;
 pub mod sum_tree;
 mod train;
+pub mod vprop;
 mod world_set;

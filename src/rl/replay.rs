@@ -4,6 +4,7 @@
 
 use rand::Rng;
 
+use super::config::ReplayKind;
 use super::net::SparseBatch;
 use super::sum_tree::SumTree;
 
@@ -261,6 +262,32 @@ pub enum Replay {
 }
 
 impl Replay {
+    /// An empty replay of `kind` holding `capacity` transitions of states with at most `nnz`
+    /// non-zeros (the two-pool replay's near pool holds half as many).
+    pub fn new(kind: ReplayKind, capacity: usize, nnz: usize) -> Replay {
+        let store = || ReplayStore::new(capacity, nnz);
+        match kind {
+            ReplayKind::Uniform => Replay::Uniform(store()),
+            ReplayKind::Prioritized {
+                alpha, beta0, mu, ..
+            } => Replay::Prioritized {
+                store: store(),
+                tree: SumTree::new(capacity),
+                alpha,
+                mu,
+                beta: beta0,
+                max_priority: 1.0,
+            },
+            ReplayKind::TwoPool => Replay::TwoPool {
+                all: store(),
+                near: ReplayStore::new(capacity / 2, nnz),
+                near_share: 0.0,
+                err_near: 0.0,
+                err_all: 0.0,
+            },
+        }
+    }
+
     /// Transitions available to sample.
     pub fn len(&self) -> usize {
         match self {

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use super::policy::SUCCESS_FACTOR;
 use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
-use crate::env::{GridEnv, random_endpoints};
+use crate::env::{GridEnv, RewardPreset, random_endpoints};
 use crate::error::SettingError;
 use crate::grid::{Cell, Task};
 
@@ -73,30 +73,16 @@ pub fn train_on_set(
     stop: Arc<AtomicBool>,
     mut observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
 ) -> TrainOutcome {
-    let mut envs: Vec<GridEnv> = tasks
-        .iter()
-        .map(|task| GridEnv::for_task(task, config.reward))
-        .collect();
+    let mut envs = set_envs(tasks, config.reward);
     let first = &envs[0];
     let mut learner = Learner::new(config.clone(), first, seed).stop_on(stop);
-    // Its own stream, so that the learner's draws are those of a one-world run.
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_F03A_1100);
+    let mut rng = set_draws(seed);
     let started = std::time::Instant::now();
     let mut records = Vec::with_capacity(config.episodes);
     let mut stopped_early = false;
     for episode in 0..config.episodes {
-        let i = rng.random_range(0..envs.len());
-        let env = &mut envs[i];
-        let task = &tasks[i];
-        let (start, goal) = if rng.random::<f32>() < draw.random_endpoints {
-            random_endpoints(env, &mut rng).unwrap_or((task.start, task.goal))
-        } else {
-            (task.start, task.goal)
-        };
-        env.set_endpoints(start, goal);
-        let moves = env.goal_distance(start).unwrap_or(0);
-        env.set_max_steps(draw.step_cap_factor * moves + 20);
-        let record = learner.run_episode(env, episode);
+        let i = draw_episode(&mut envs, tasks, draw, &mut rng);
+        let record = learner.run_episode(&mut envs[i], episode);
         if learner.was_stopped() {
             stopped_early = true;
             break;
@@ -109,6 +95,42 @@ pub fn train_on_set(
         }
     }
     learner.outcome(records, started.elapsed().as_secs_f64(), stopped_early)
+}
+
+/// One environment per task of a set, with the `reward` preset.
+pub(crate) fn set_envs(tasks: &[Task], reward: RewardPreset) -> Vec<GridEnv> {
+    tasks
+        .iter()
+        .map(|task| GridEnv::for_task(task, reward))
+        .collect()
+}
+
+/// The stream a run on a set draws its episodes from, its own so that the learner's draws
+/// are those of a one-world run.
+pub(crate) fn set_draws(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_F03A_1100)
+}
+
+/// Draws the next episode's world from `envs` (one per task of `tasks`) and sets its
+/// endpoints (the task's, or random ones for a share `draw.random_endpoints`) and its step
+/// cap; returns the world's index.
+pub(crate) fn draw_episode(
+    envs: &mut [GridEnv],
+    tasks: &[Task],
+    draw: SetDraw,
+    rng: &mut ChaCha8Rng,
+) -> usize {
+    let i = rng.random_range(0..envs.len());
+    let (env, task) = (&mut envs[i], &tasks[i]);
+    let (start, goal) = if rng.random::<f32>() < draw.random_endpoints {
+        random_endpoints(env, rng).unwrap_or((task.start, task.goal))
+    } else {
+        (task.start, task.goal)
+    };
+    env.set_endpoints(start, goal);
+    let moves = env.goal_distance(start).unwrap_or(0);
+    env.set_max_steps(draw.step_cap_factor * moves + 20);
+    i
 }
 
 /// How a greedy policy did on one task.

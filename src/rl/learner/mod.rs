@@ -20,8 +20,7 @@ use super::config::{ActionMask, LearnerConfig, LossKind, PriorityError, ReplayKi
 use super::frozen::FrozenNet;
 use super::net::{Activations, Adam, Gradients, Mlp, SparseBatch};
 use super::policy::{Policy, argmax, greedy_action};
-use super::replay::{Batch, Replay, ReplayStore, TransitionIn};
-use super::sum_tree::SumTree;
+use super::replay::{Batch, Replay, TransitionIn};
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 use crate::grid::Cell;
 
@@ -128,27 +127,7 @@ impl Learner {
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
         let online = Mlp::new(&sizes, config.output_init_scale, &mut init_rng);
         let nnz = config.encoding.max_nonzeros(grid.cols(), grid.rows());
-        let store = || ReplayStore::new(config.buffer_size, nnz);
-        let replay = match config.replay {
-            ReplayKind::Uniform => Replay::Uniform(store()),
-            ReplayKind::Prioritized {
-                alpha, beta0, mu, ..
-            } => Replay::Prioritized {
-                store: store(),
-                tree: SumTree::new(config.buffer_size),
-                alpha,
-                mu,
-                beta: beta0,
-                max_priority: 1.0,
-            },
-            ReplayKind::TwoPool => Replay::TwoPool {
-                all: store(),
-                near: ReplayStore::new(config.buffer_size / 2, nnz),
-                near_share: 0.0,
-                err_near: 0.0,
-                err_all: 0.0,
-            },
-        };
+        let replay = Replay::new(config.replay, config.buffer_size, nnz);
         let b = config.batch_size;
         Learner {
             adam: Adam::new(&online, config.learning_rate),
@@ -340,14 +319,7 @@ impl Learner {
     pub fn run_episode(&mut self, env: &mut GridEnv, episode: usize) -> EpisodeRecord {
         let cfg = self.config.clone();
         let paper = RewardPreset::Paper.table();
-        let epsilon = cfg.epsilon(episode);
-        let progress = episode as f32 / cfg.episodes as f32;
-        self.replay.set_beta(match cfg.replay {
-            ReplayKind::Prioritized { beta0, .. } => beta0 + progress * (1.0 - beta0),
-            _ => 1.0,
-        });
-        self.replay.adapt_near_share(epsilon, progress);
-        self.adam.lr = cfg.learning_rate_at(episode);
+        let epsilon = schedule(&cfg, episode, &mut self.replay, &mut self.adam);
         self.begin_episode(env, episode);
         self.pending.clear();
         self.encode_into(env, Which::Current);
@@ -568,6 +540,26 @@ impl Learner {
     pub fn near_share(&self) -> Option<f32> {
         self.replay.near_share()
     }
+}
+
+/// Sets the replay's and the optimiser's schedules for 0-based `episode` of `config` (the
+/// prioritized replay's importance exponent, the two-pool share, the learning rate) and
+/// returns the episode's exploration rate.
+pub(crate) fn schedule(
+    config: &LearnerConfig,
+    episode: usize,
+    replay: &mut Replay,
+    adam: &mut Adam,
+) -> f32 {
+    let epsilon = config.epsilon(episode);
+    let progress = episode as f32 / config.episodes as f32;
+    replay.set_beta(match config.replay {
+        ReplayKind::Prioritized { beta0, .. } => beta0 + progress * (1.0 - beta0),
+        _ => 1.0,
+    });
+    replay.adapt_near_share(epsilon, progress);
+    adam.lr = config.learning_rate_at(episode);
+    epsilon
 }
 
 /// The bootstrapped targets of one sample from the next state's Q-values: a* is the argmax

@@ -1,5 +1,6 @@
 //! Adam (Kingma & Ba) with bias correction, lazy in the first layer, with its moments
-//! flushed to zero before they turn subnormal.
+//! flushed to zero before they turn subnormal; for the MLP, or for a flat parameter vector
+//! (the whole-map planner's).
 
 use rapier2d::na::{DMatrix, DVector};
 
@@ -16,6 +17,35 @@ impl Moments {
     fn zeros_like(net: &Mlp) -> Moments {
         let (w, b) = net.zeros_like_parameters();
         Moments { w, b }
+    }
+
+    /// One block of `count` parameters.
+    fn flat(count: usize) -> Moments {
+        Moments {
+            w: vec![DMatrix::zeros(count, 1)],
+            b: Vec::new(),
+        }
+    }
+}
+
+/// One update's constants: the bias-corrected step size, the decays and the floor.
+#[derive(Clone, Copy)]
+struct Rates {
+    step: f32,
+    b1: f32,
+    b2: f32,
+    eps: f32,
+}
+
+/// One Adam update of the parameters `p` with gradients `g` and moments `m`, `v`.
+#[inline(always)]
+fn update(p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], rates: Rates) {
+    let Rates { step, b1, b2, eps } = rates;
+    for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+        let g = flush_tiny(g, TINY_GRADIENT);
+        *m = flush_tiny(b1 * *m + (1.0 - b1) * g, TINY_MOMENT);
+        *v = flush_tiny(b2 * *v + (1.0 - b2) * g * g, TINY_MOMENT);
+        *p -= step * *m / (v.sqrt() + eps);
     }
 }
 
@@ -53,15 +83,44 @@ pub struct Adam {
 impl Adam {
     /// Adam state for a network.
     pub fn new(net: &Mlp, lr: f32) -> Adam {
+        Adam::with_moments(Moments::zeros_like(net), Moments::zeros_like(net), lr)
+    }
+
+    /// Adam state for a flat vector of `count` parameters ([`Adam::step_flat`]).
+    pub fn for_flat(count: usize, lr: f32) -> Adam {
+        Adam::with_moments(Moments::flat(count), Moments::flat(count), lr)
+    }
+
+    fn with_moments(m: Moments, v: Moments, lr: f32) -> Adam {
         Adam {
             lr,
             beta1: 0.9,
             beta2: 0.999,
             eps: 1e-8,
-            m: Moments::zeros_like(net),
-            v: Moments::zeros_like(net),
+            m,
+            v,
             t: 0,
         }
+    }
+
+    /// The next update's constants (its bias-corrected step size).
+    fn next_rates(&mut self) -> Rates {
+        self.t += 1;
+        let (b1, b2) = (self.beta1, self.beta2);
+        Rates {
+            step: self.lr * (1.0 - b2.powi(self.t)).sqrt() / (1.0 - b1.powi(self.t)),
+            b1,
+            b2,
+            eps: self.eps,
+        }
+    }
+
+    /// One update of the flat `params` with `grads` (an Adam made by [`Adam::for_flat`] with
+    /// their length).
+    pub fn step_flat(&mut self, params: &mut [f32], grads: &[f32]) {
+        let rates = self.next_rates();
+        let (m, v) = (self.m.w[0].as_mut_slice(), self.v.w[0].as_mut_slice());
+        update(params, grads, m, v, rates);
     }
 
     /// One update of `net` with `grads`.
@@ -85,18 +144,9 @@ impl Adam {
 
     #[inline(always)]
     fn step_portable(&mut self, net: &mut Mlp, grads: &Gradients) {
-        self.t += 1;
-        let (b1, b2) = (self.beta1, self.beta2);
-        let step = self.lr * (1.0 - b2.powi(self.t)).sqrt() / (1.0 - b1.powi(self.t));
-        let eps = self.eps;
-        let update = |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
-            for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-                let g = flush_tiny(g, TINY_GRADIENT);
-                *m = flush_tiny(b1 * *m + (1.0 - b1) * g, TINY_MOMENT);
-                *v = flush_tiny(b2 * *v + (1.0 - b2) * g * g, TINY_MOMENT);
-                *p -= step * *m / (v.sqrt() + eps);
-            }
-        };
+        let rates = self.next_rates();
+        let update =
+            |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| update(p, g, m, v, rates);
         // First layer lazily (as LazyAdam / SparseAdam): only the columns that received
         // gradient move, so a one-hot input of 900 cells costs one column per sample.
         let h0 = net.w[0].nrows();

@@ -1,0 +1,54 @@
+//! The whole-map planner's network: one Q-map (a forward without recording) and one forward
+//! plus backward (recorded, with the errors of 8 moves) on a generated maze of 30 x 30 and of
+//! 64 x 64 cells, and on a 20 x 20 one (the training size), each with the iterations its goal
+//! needs ([`iterations_for`]); their operation counts are in `docs/benchmarks/`.
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::SeedableRng;
+use rover_sim::env::Action;
+use rover_sim::generate::{GenKind, GenOptions, generate};
+use rover_sim::grid::Task;
+use rover_sim::rl::vprop::{MapInput, PARAMETERS, Trace, VProp, iterations_for};
+
+fn maze(side: usize) -> Task {
+    let options = GenOptions {
+        size: (side as f32, side as f32),
+        cells: (side, side),
+        ..GenOptions::default()
+    };
+    Task::new(&generate(GenKind::Maze, 1_000_007, &options).unwrap().world).unwrap()
+}
+
+fn passes(c: &mut Criterion) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let net = VProp::new(&mut rng);
+    for side in [20, 30, 64] {
+        let task = maze(side);
+        let input = MapInput::new(&task.grid, task.goal).unwrap();
+        let k = iterations_for(&task.grid, task.goal);
+        eprintln!("maze {side} x {side}: {k} iterations");
+        let mut trace = Trace::default();
+        c.bench_function(&format!("q_map_maze_{side}"), |b| {
+            b.iter(|| {
+                net.forward(&input, k, false, &mut trace);
+                black_box(trace.q(&input, task.start, Action::Up))
+            })
+        });
+        let dq: Vec<(_, _, f32)> = task.shortest[..8]
+            .iter()
+            .map(|c| (*c, Action::Right, 0.1))
+            .collect();
+        let mut grads = vec![0.0; PARAMETERS];
+        c.bench_function(&format!("forward_backward_maze_{side}"), |b| {
+            b.iter(|| {
+                net.forward(&input, k, true, &mut trace);
+                net.backward(&input, &trace, &dq, &mut grads);
+                black_box(grads[0])
+            })
+        });
+    }
+}
+
+criterion_group!(benches, passes);
+criterion_main!(benches);

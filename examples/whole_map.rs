@@ -1,0 +1,98 @@
+//! Trains the whole-map planner (`rover_sim::rl::vprop`) by RL on generated worlds and
+//! scores it on held-out ones, as the held-out benchmark does: success within the rollout
+//! cap, mean and worst path ratio over the successes, per test set. Run by
+//! `scripts/whole-map.sh`; prints a markdown table and one JSON line of the trained
+//! parameters.
+//!
+//!   cargo run --release --example whole_map -- [--algo A] [--episodes N] [--seed S]
+//!       [--train KIND:FIRST..LAST] [--test KIND:FIRST..LAST ...] [--size CELLS]
+//!       [--train-frequency STEPS]
+use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use rover_sim::generate::{GenKind, GenOptions, generate};
+use rover_sim::grid::Task;
+use rover_sim::rl::vprop::{greedy_rollout, train_whole_map, unsupported};
+use rover_sim::rl::{Algo, LearnerConfig, SetDraw, SetSummary, TaskScore};
+
+/// `KIND:FIRST..LAST` as generated tasks on grids of `size` cells (and metres).
+fn tasks(spec: &str, size: usize) -> Vec<Task> {
+    let (kind, range) = spec.split_once(':').expect("KIND:FIRST..LAST");
+    let kind = <GenKind as clap::ValueEnum>::from_str(kind, true).expect("a generator");
+    let (first, last) = range.split_once("..").expect("FIRST..LAST");
+    let (first, last): (u64, u64) = (first.parse().unwrap(), last.parse().unwrap());
+    let options = GenOptions {
+        size: (size as f32, size as f32),
+        cells: (size, size),
+        ..GenOptions::default()
+    };
+    (first..last)
+        .map(|s| Task::new(&generate(kind, s, &options).unwrap().world).unwrap())
+        .collect()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .map(|i| args[i + 1].clone())
+    };
+    let algo = Algo::parse(&value("--algo").unwrap_or("iddqn".into())).expect("a planner");
+    let episodes: usize = value("--episodes").map_or(3000, |v| v.parse().unwrap());
+    let seed: u64 = value("--seed").map_or(1, |v| v.parse().unwrap());
+    let size: usize = value("--size").map_or(30, |v| v.parse().unwrap());
+    let every: usize = value("--train-frequency").map_or(32, |v| v.parse().unwrap());
+    let train = tasks(&value("--train").unwrap_or("mixed:0..500".into()), size);
+    let tests: Vec<String> = args
+        .windows(2)
+        .filter(|w| w[0] == "--test")
+        .map(|w| w[1].clone())
+        .collect();
+    let config = LearnerConfig {
+        episodes,
+        gamma: 0.99,
+        batch_size: 32,
+        learning_starts: 1_000,
+        train_frequency: every,
+        target_period: 250,
+        learning_rate: 3e-2,
+        learning_rate_end: 3e-3,
+        reward: rover_sim::env::RewardPreset::Steps,
+        ..algo.config().for_world_set()
+    };
+    if let Some(why) = unsupported(&config) {
+        eprintln!("error: {} needs {why}", algo.name());
+        std::process::exit(2);
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let outcome = train_whole_map(&train, &config, SetDraw::default(), seed, stop, |_| {
+        ControlFlow::Continue(())
+    });
+    println!(
+        "{} seed {seed}: {} episodes, {} gradient steps, {} forwards, {:.1} s",
+        algo.name(),
+        outcome.episodes.len(),
+        outcome.gradient_steps,
+        outcome.forwards,
+        outcome.train_seconds
+    );
+    println!("\n| test set | tasks | success | mean ratio | worst ratio |\n|---|---|---|---|---|");
+    for spec in &tests {
+        let set = tasks(spec, size);
+        let scores: Vec<TaskScore> = set
+            .iter()
+            .map(|t| TaskScore::of(t, &greedy_rollout(&outcome.net, t).unwrap()))
+            .collect();
+        let s = SetSummary::of(&scores);
+        println!(
+            "| {spec} | {} | {:.1}% | {} | {} |",
+            s.tasks,
+            100.0 * s.success_rate,
+            s.mean_ratio.map_or("-".into(), |r| format!("{r:.3}")),
+            s.worst_ratio.map_or("-".into(), |r| format!("{r:.2}")),
+        );
+    }
+    println!("\nparams {:?}", outcome.net.params());
+}
