@@ -6,7 +6,7 @@
 //!
 //!   cargo run --release --example whole_map -- [--algo A] [--episodes N] [--seed S]
 //!       [--train KIND:FIRST..LAST] [--test KIND:FIRST..LAST ...] [--size CELLS]
-//!       [--train-frequency STEPS]
+//!       [--train-frequency STEPS] [--gamma G]
 use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -44,6 +44,7 @@ fn main() {
     let seed: u64 = value("--seed").map_or(1, |v| v.parse().unwrap());
     let size: usize = value("--size").map_or(30, |v| v.parse().unwrap());
     let every: usize = value("--train-frequency").map_or(32, |v| v.parse().unwrap());
+    let gamma: f32 = value("--gamma").map_or(0.99, |v| v.parse().unwrap());
     let train = tasks(&value("--train").unwrap_or("mixed:0..500".into()), size);
     let tests: Vec<String> = args
         .windows(2)
@@ -52,7 +53,7 @@ fn main() {
         .collect();
     let config = LearnerConfig {
         episodes,
-        gamma: 0.99,
+        gamma,
         batch_size: 32,
         learning_starts: 1_000,
         train_frequency: every,
