@@ -11,17 +11,18 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use rover_sim::generate::{GenKind, GenOptions, generate};
+use rover_sim::generate::{GenOptions, GenSeeds, generate, parse_gen_name};
 use rover_sim::grid::Task;
 use rover_sim::rl::vprop::{greedy_rollout, train_whole_map, unsupported};
 use rover_sim::rl::{Algo, LearnerConfig, SetDraw, SetSummary, TaskScore};
 
-/// `KIND:FIRST..LAST` as generated tasks on grids of `size` cells (and metres).
+/// `KIND:FIRST..LAST` (a `gen:` set name without its prefix) as generated tasks on grids of
+/// `size` cells (and metres).
 fn tasks(spec: &str, size: usize) -> Vec<Task> {
-    let (kind, range) = spec.split_once(':').expect("KIND:FIRST..LAST");
-    let kind = <GenKind as clap::ValueEnum>::from_str(kind, true).expect("a generator");
-    let (first, last) = range.split_once("..").expect("FIRST..LAST");
-    let (first, last): (u64, u64) = (first.parse().unwrap(), last.parse().unwrap());
+    let Ok(Some((kind, GenSeeds::Range(first, last)))) = parse_gen_name(&format!("gen:{spec}"))
+    else {
+        panic!("{spec}: expected KIND:FIRST..LAST");
+    };
     let options = GenOptions {
         size: (size as f32, size as f32),
         cells: (size, size),

@@ -131,11 +131,9 @@ impl<'a> Learner<'a> {
 
     /// The online network's Q-map of `env`'s world and goal.
     fn q_map(&self, env: &GridEnv) -> (MapInput, Trace) {
-        let input = MapInput::new(env.grid(), env.goal()).expect("checked before training");
-        let mut trace = Trace::default();
-        let k = iterations_for(env.grid(), env.goal());
-        self.online.forward(&input, k, false, &mut trace);
-        (input, trace)
+        self.online
+            .q_map(env.grid(), env.goal())
+            .expect("checked before training")
     }
 
     /// Epsilon-greedy among the moves into free cells.

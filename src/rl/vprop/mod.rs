@@ -145,14 +145,7 @@ pub fn iterations_for(grid: &OccupancyGrid, goal: Cell) -> usize {
 /// goal, where every move is blocked, at a cell visited before (the map is static, so the
 /// walk would loop), or after [`rollout_cap`] moves.
 pub fn greedy_rollout(net: &VProp, task: &Task) -> Result<Vec<Cell>, MapTooLarge> {
-    let input = MapInput::new(&task.grid, task.goal)?;
-    let mut trace = Trace::default();
-    net.forward(
-        &input,
-        iterations_for(&task.grid, task.goal),
-        false,
-        &mut trace,
-    );
+    let (input, trace) = net.q_map(&task.grid, task.goal)?;
     let mut path = vec![task.start];
     let mut seen = vec![false; task.grid.cols() * task.grid.rows()];
     seen[task.grid.index(task.start)] = true;
@@ -300,6 +293,19 @@ impl VProp {
             }
             std::mem::swap(&mut trace.v, &mut next);
         }
+    }
+
+    /// The Q-map of `grid` with the goal at `goal`: its input and an unrecorded pass with the
+    /// iterations the goal needs ([`iterations_for`]).
+    pub fn q_map(
+        &self,
+        grid: &OccupancyGrid,
+        goal: Cell,
+    ) -> Result<(MapInput, Trace), MapTooLarge> {
+        let input = MapInput::new(grid, goal)?;
+        let mut trace = Trace::default();
+        self.forward(&input, iterations_for(grid, goal), false, &mut trace);
+        Ok((input, trace))
     }
 
     /// Adds to `grads` (`PARAMETERS` of them) the gradient of a loss whose derivatives with
