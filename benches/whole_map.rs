@@ -1,7 +1,7 @@
 //! The whole-map planner's network: one Q-map (a forward without recording) and one forward
 //! plus backward (recorded, with the errors of 8 moves) on a generated maze of 30 x 30 and of
 //! 64 x 64 cells, and on a 20 x 20 one (the training size), each with the iterations its goal
-//! needs ([`iterations_for`]); their operation counts are in `docs/benchmarks/`.
+//! needs ([`rounds_for`]); their operation counts are in `docs/benchmarks/`.
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rover_sim::env::Action;
 use rover_sim::generate::{GenKind, GenOptions, generate};
 use rover_sim::grid::Task;
-use rover_sim::rl::vprop::{MapInput, PARAMETERS, Trace, VProp, iterations_for};
+use rover_sim::rl::vprop::{MapInput, PARAMETERS, Trace, VProp, rounds_for};
 
 fn maze(side: usize) -> Task {
     let options = GenOptions {
@@ -26,7 +26,7 @@ fn passes(c: &mut Criterion) {
     for side in [20, 30, 64] {
         let task = maze(side);
         let input = MapInput::new(&task.grid, task.goal).unwrap();
-        let k = iterations_for(&task.grid, task.goal);
+        let k = rounds_for(&task.grid, task.goal);
         eprintln!("maze {side} x {side}: {k} iterations");
         let mut trace = Trace::default();
         c.bench_function(&format!("q_map_maze_{side}"), |b| {

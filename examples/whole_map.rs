@@ -11,10 +11,11 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use rover_sim::env::Encoding;
 use rover_sim::generate::{GenOptions, GenSeeds, generate, parse_gen_name};
 use rover_sim::grid::Task;
-use rover_sim::rl::vprop::{greedy_rollout, train_whole_map, unsupported};
-use rover_sim::rl::{Algo, LearnerConfig, SetDraw, SetSummary, TaskScore};
+use rover_sim::rl::vprop::train_whole_map;
+use rover_sim::rl::{Algo, LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, score};
 
 /// `KIND:FIRST..LAST` (a `gen:` set name without its prefix) as generated tasks on grids of
 /// `size` cells (and metres).
@@ -52,26 +53,25 @@ fn main() {
         .filter(|w| w[0] == "--test")
         .map(|w| w[1].clone())
         .collect();
+    let base = LearnerConfig {
+        encoding: Encoding::WholeMap,
+        ..algo.config().for_world_set()
+    };
     let config = LearnerConfig {
         episodes,
         gamma,
-        batch_size: 32,
-        learning_starts: 1_000,
         train_frequency: every,
-        target_period: 250,
-        learning_rate: 3e-2,
-        learning_rate_end: 3e-3,
-        reward: rover_sim::env::RewardPreset::Steps,
-        ..algo.config().for_world_set()
+        ..base.for_whole_map(|_| false)
     };
-    if let Some(why) = unsupported(&config) {
-        eprintln!("error: {} needs {why}", algo.name());
+    if let Err(e) = config.validate() {
+        eprintln!("error: {}: {e}", algo.name());
         std::process::exit(2);
     }
     let stop = Arc::new(AtomicBool::new(false));
     let outcome = train_whole_map(&train, &config, SetDraw::default(), seed, stop, |_| {
         ControlFlow::Continue(())
     });
+    let policy = Policy::whole_map(config.clone(), outcome.net.clone());
     println!(
         "{} seed {seed}: {} episodes, {} gradient steps, {} forwards, {:.1} s",
         algo.name(),
@@ -83,10 +83,7 @@ fn main() {
     println!("\n| test set | tasks | success | mean ratio | worst ratio |\n|---|---|---|---|---|");
     for spec in &tests {
         let set = tasks(spec, size);
-        let scores: Vec<TaskScore> = set
-            .iter()
-            .map(|t| TaskScore::of(t, &greedy_rollout(&outcome.net, t).unwrap()))
-            .collect();
+        let scores: Vec<TaskScore> = set.iter().map(|t| score(&policy, t)).collect();
         let s = SetSummary::of(&scores);
         println!(
             "| {spec} | {} | {:.1}% | {} | {} |",

@@ -498,6 +498,9 @@ pub enum PolicyError {
         /// World grid (cols, rows).
         world: (usize, usize),
     },
+    /// The world's grid is larger than the whole-map planner takes.
+    #[error("{0}")]
+    TooLarge(MapTooLarge),
     /// Writing the file failed (the message names the file).
     #[error("{0}")]
     Write(std::io::Error),

@@ -40,22 +40,29 @@ impl PolicyCore {
         self.grid
     }
 
-    /// The length of the observation it takes.
+    /// The length of the observation it takes (`None` for the whole-map planner, which
+    /// takes a grid, not an observation vector).
     #[getter]
-    fn input_size(&self) -> usize {
+    fn input_size(&self) -> Option<usize> {
         self.policy.input_size()
     }
 
     /// The four Q-values of an observation.
     fn q_values(&self, obs: PyReadonlyArray1<'_, f32>) -> PyResult<[f32; 4]> {
         let obs = obs.as_slice()?;
-        if obs.len() != self.policy.input_size() {
+        let Some(size) = self.policy.input_size() else {
+            return Err(PyValueError::new_err(
+                "the whole-map planner's policy reads the whole grid, not an observation vector",
+            ));
+        };
+        if obs.len() != size {
             return Err(PyValueError::new_err(format!(
-                "observation: the policy takes {} inputs, got {}",
-                self.policy.input_size(),
+                "observation: the policy takes {size} inputs, got {}",
                 obs.len()
             )));
         }
-        Ok(self.policy.q_values_of(obs))
+        self.policy
+            .q_values_of(obs)
+            .ok_or_else(|| PyValueError::new_err("the policy takes no observation vector"))
     }
 }

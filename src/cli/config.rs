@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, anyhow, bail};
 
 use super::args::{DriveArgs, DrivePlanner, LearnerArgs, RunArgs};
+use crate::env::Encoding;
 use crate::eval::LearnerFlags;
 use crate::grid::Task;
 use crate::plan::DriveSettings;
@@ -25,6 +26,11 @@ impl LearnerArgs {
     /// [`LearnerArgs::config`] fitted to `task` ([`LearnerConfig::for_task`], and on terrain
     /// [`LearnerConfig::for_terrain`] for what these flags leave open).
     pub fn config_for(&self, algo: Algo, task: &Task) -> Result<LearnerConfig> {
+        if self.config(algo)?.encoding == Encoding::WholeMap {
+            bail!(
+                "the whole-map encoding trains on a set of worlds (`rover-sim train --world gen:KIND:FIRST..LAST` or a list of worlds); on one world use its policy with --policy FILE or --pretrained"
+            );
+        }
         Ok(self
             .config(algo)?
             .for_task(task)
@@ -75,6 +81,9 @@ impl LearnerArgs {
             apply_overrides(settings, &self.overrides, "--set", "hyperparameter")?;
         // The reward and starts follow the input, unless given.
         let given = |key: &str| self.given(key);
+        if config.encoding == Encoding::WholeMap {
+            config = config.for_whole_map(given);
+        }
         let fitted = config.for_encoding();
         if !given("reward") {
             config.reward = fitted.reward;

@@ -7,7 +7,8 @@
 
 use serde::Serialize;
 
-use super::policy::{Policy, rollout_cap};
+use super::policy::Policy;
+use super::rollout::rollout_cap;
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 use crate::grid::{Task, shortest_path};
 use crate::sim::MoverDraw;

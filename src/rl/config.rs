@@ -506,7 +506,51 @@ impl LearnerConfig {
         if let Some((field, rule)) = self.encoding.problem() {
             return bad(field, &rule);
         }
+        if self.encoding == Encoding::WholeMap {
+            if self.n_step != 1 {
+                let rule = format!(
+                    "must be 1 with the whole-map encoding (its learner takes one-step transitions), got {}",
+                    self.n_step
+                );
+                return bad("n_step", &rule);
+            }
+            if self.mask == ActionMask::Tabu {
+                return bad(
+                    "mask",
+                    "cannot be tabu with the whole-map encoding (its input has no visited cells)",
+                );
+            }
+            if self.grid_movers {
+                return bad(
+                    "grid_movers",
+                    "cannot be on with the whole-map encoding (it trains on static maps)",
+                );
+            }
+        }
         Ok(())
+    }
+
+    /// This config with the whole-map planner's training settings for every key `given`
+    /// does not name: a batch of 32, one gradient step every 32 environment steps from step
+    /// 1,000, the target network renewed every 250 gradient steps, the learning rate 3e-2
+    /// falling to 3e-3, the `steps` reward and the discount 0.99 (the settings of
+    /// `docs/whole-map.md`; its 15-parameter network learns at rates an MLP would not take).
+    pub fn for_whole_map(&self, given: impl Fn(&str) -> bool) -> LearnerConfig {
+        let mut c = self.clone();
+        let mut set = |key: &str, apply: &mut dyn FnMut(&mut LearnerConfig)| {
+            if !given(key) {
+                apply(&mut c);
+            }
+        };
+        set("batch_size", &mut |c| c.batch_size = 32);
+        set("learning_starts", &mut |c| c.learning_starts = 1_000);
+        set("train_frequency", &mut |c| c.train_frequency = 32);
+        set("target_period", &mut |c| c.target_period = 250);
+        set("learning_rate", &mut |c| c.learning_rate = 3e-2);
+        set("learning_rate_end", &mut |c| c.learning_rate_end = 3e-3);
+        set("reward", &mut |c| c.reward = RewardPreset::Steps);
+        set("gamma", &mut |c| c.gamma = 0.99);
+        c
     }
 }
 

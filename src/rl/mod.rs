@@ -13,11 +13,13 @@ pub use config::{
 };
 pub use learner::{EpisodeRecord, Learner, TrainOutcome};
 pub use metrics::{average_after, reward_convergence, step_convergence};
-pub use policy::{GreedyPath, Policy, SUCCESS_FACTOR, rollout_cap};
+pub use policy::{GreedyPath, Policy};
 pub use presets::Algo;
 pub use qmap::QMap;
+pub use rollout::{SUCCESS_FACTOR, rollout_cap};
+pub use set_draw::SetDraw;
 pub use train::{Convergence, Trained, train, train_until};
-pub use world_set::{SetDraw, SetSummary, TaskScore, greedy_rollout, score, train_on_set};
+pub use world_set::{SetSummary, TaskScore, greedy_rollout, score, train_on_set};
 
 mod among_movers;
 mod config;
@@ -29,6 +31,8 @@ mod policy;
 mod presets;
 mod qmap;
 pub mod replay;
+mod rollout;
+mod set_draw;
 pub mod sum_tree;
 mod train;
 pub mod vprop;

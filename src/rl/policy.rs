@@ -1,6 +1,8 @@
-//! A trained policy: the online Q-network with the config it was trained under. Saved as a
-//! safetensors file (`w0, b0, w1, ...`, f32, row-major) whose metadata carries the config,
-//! grid size and world, so a policy used on another grid or encoding is refused clearly.
+//! A trained policy: the online Q-network with the config it was trained under, an MLP on the
+//! config's encoding or, with the `whole-map` encoding, the whole-map planner's network. Saved
+//! as a safetensors file (`w0, b0, w1, ...`, f32, row-major; the whole-map network's
+//! parameters as one tensor `vprop`) whose metadata carries the config, grid size and world,
+//! so a policy used on another grid or encoding is refused clearly.
 
 use std::path::Path;
 
@@ -9,21 +11,12 @@ use safetensors::tensor::{Dtype, SafeTensors};
 
 use super::config::{ActionMask, LearnerConfig};
 use super::net::{Activations, Mlp, SparseBatch};
-use crate::env::{Action, GridEnv, MoveEvent};
+use super::rollout::rollout_cap;
+use super::vprop::{self, VProp};
+use crate::env::{Action, Encoding, GridEnv, MoveEvent};
 use crate::error::PolicyError;
 use crate::grid::{Cell, Task};
 use crate::sim::MoverDraw;
-
-/// A greedy rollout succeeds when it reaches the goal within this many times the A* moves
-/// (steps into walls count): a policy that loops never gets there.
-pub const SUCCESS_FACTOR: usize = 4;
-
-/// The one greedy-rollout rule: at most [`SUCCESS_FACTOR`] times the A* moves between its
-/// endpoints (at least one move). Every greedy path (training's evaluations, reports, the
-/// held-out benchmark, rollouts among movers, the policy pilot) is cut by it.
-pub fn rollout_cap(shortest_moves: usize) -> usize {
-    SUCCESS_FACTOR * shortest_moves.max(1)
-}
 
 const META_CONFIG: &str = "rover_sim.config";
 /// The largest policy file read (the default 900-128-4 network takes about 470 kB).
@@ -62,17 +55,40 @@ impl GreedyPath {
     }
 }
 
+/// A policy's network.
+#[derive(Clone, Debug, PartialEq)]
+enum Net {
+    /// An MLP on the config's encoding of the agent's situation.
+    Mlp(Mlp),
+    /// The whole-map planner's network (the `whole-map` encoding).
+    WholeMap(VProp),
+}
+
 /// A Q-network policy with its training config.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Policy {
     config: LearnerConfig,
-    net: Mlp,
+    net: Net,
 }
 
+/// The name of the whole-map network's tensor in a policy file.
+const VPROP_TENSOR: &str = "vprop";
+
 impl Policy {
-    /// Wraps a trained network.
+    /// Wraps a trained MLP.
     pub fn new(config: LearnerConfig, net: Mlp) -> Policy {
-        Policy { config, net }
+        Policy {
+            config,
+            net: Net::Mlp(net),
+        }
+    }
+
+    /// Wraps a trained whole-map network (`config.encoding` is `whole-map`).
+    pub fn whole_map(config: LearnerConfig, net: VProp) -> Policy {
+        Policy {
+            config,
+            net: Net::WholeMap(net),
+        }
     }
 
     /// The training config.
@@ -80,33 +96,50 @@ impl Policy {
         &self.config
     }
 
-    /// The network.
-    pub fn net(&self) -> &Mlp {
-        &self.net
+    /// The MLP, unless the policy is the whole-map planner's.
+    pub fn mlp(&self) -> Option<&Mlp> {
+        match &self.net {
+            Net::Mlp(net) => Some(net),
+            Net::WholeMap(_) => None,
+        }
     }
 
-    /// Q-values of the environment's current situation.
+    /// Q-values of the environment's current situation (for the whole-map planner on a grid
+    /// larger than it takes, which [`Policy::check_fits`] refuses: all zero).
     pub fn q_values(&self, env: &GridEnv) -> [f32; 4] {
+        let net = match &self.net {
+            Net::Mlp(net) => net,
+            Net::WholeMap(net) => {
+                return net
+                    .q_map(env.grid(), env.goal())
+                    .map_or([0.0; 4], |(input, trace)| trace.q_row(&input, env.agent()));
+            }
+        };
         let grid = env.grid();
         let dim = self.config.encoding.dim(grid.cols(), grid.rows());
         let mut dense = vec![0.0; dim];
         self.config.encoding.encode(env, &mut dense);
-        self.q_values_of(&dense)
-    }
-
-    /// Q-values of an encoded input (its length must be the network's input size, which
-    /// [`Policy::input_size`] gives).
-    pub fn q_values_of(&self, input: &[f32]) -> [f32; 4] {
-        let mut state = SparseBatch::new(1, input.len());
-        state.set_dense(0, input);
-        let mut act = Activations::new(self.net.sizes(), 1);
-        let q = self.net.forward(&state, &mut act);
+        let mut state = SparseBatch::new(1, dim);
+        state.set_dense(0, &dense);
+        let mut act = Activations::new(net.sizes(), 1);
+        let q = net.forward(&state, &mut act);
         [q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]]
     }
 
-    /// Length of the network's input.
-    pub fn input_size(&self) -> usize {
-        self.net.sizes()[0]
+    /// Q-values of an encoded input (its length must be the network's input size, which
+    /// [`Policy::input_size`] gives); `None` for the whole-map planner, which takes a grid.
+    pub fn q_values_of(&self, input: &[f32]) -> Option<[f32; 4]> {
+        let net = self.mlp()?;
+        let mut state = SparseBatch::new(1, input.len());
+        state.set_dense(0, input);
+        let mut act = Activations::new(net.sizes(), 1);
+        let q = net.forward(&state, &mut act);
+        Some([q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]])
+    }
+
+    /// Length of the MLP's input; `None` for the whole-map planner, which takes a grid.
+    pub fn input_size(&self) -> Option<usize> {
+        self.mlp().map(|net| net.sizes()[0])
     }
 
     /// The greedy (epsilon = 0) rollout from the start: cells from start on, ending at the goal
@@ -129,6 +162,10 @@ impl Policy {
 
     /// [`Policy::greedy_from_here`], with the event of the last move (`None`: no move).
     pub fn greedy_walk(&self, env: &mut GridEnv, limit: usize) -> (Vec<Cell>, Option<MoveEvent>) {
+        let net = match &self.net {
+            Net::Mlp(net) => net,
+            Net::WholeMap(net) => return whole_map_walk(net, env, limit),
+        };
         let mut last = None;
         let mut path = vec![env.agent()];
         let dim = self
@@ -137,12 +174,12 @@ impl Policy {
             .dim(env.grid().cols(), env.grid().rows());
         let mut dense = vec![0.0; dim];
         let mut state = SparseBatch::new(1, dim);
-        let mut act = Activations::new(self.net.sizes(), 1);
+        let mut act = Activations::new(net.sizes(), 1);
         let tabu = self.config.mask == ActionMask::Tabu;
         for _ in 0..limit {
             self.config.encoding.encode(env, &mut dense);
             state.set_dense(0, &dense);
-            let action = greedy_action(&self.net, &state, &mut act, |a: Action| {
+            let action = greedy_action(net, &state, &mut act, |a: Action| {
                 !tabu || !env.leads_to_visited(a)
             });
             let step = env.step(action);
@@ -158,9 +195,15 @@ impl Policy {
     }
 
     /// Refuses a task on a grid of another size than the policy was trained on.
-    /// A size-independent encoding fits every grid.
+    /// A size-independent encoding fits every grid, the whole-map planner's every grid it
+    /// takes.
     pub fn check_fits(&self, task: &Task, trained_grid: (usize, usize)) -> Result<(), PolicyError> {
         let here = (task.grid.cols(), task.grid.rows());
+        if let Net::WholeMap(_) = self.net {
+            return vprop::MapInput::new(&task.grid, task.goal)
+                .map(|_| ())
+                .map_err(PolicyError::TooLarge);
+        }
         if here != trained_grid && !self.config.encoding.size_independent() {
             return Err(PolicyError::GridMismatch {
                 policy: trained_grid,
@@ -195,12 +238,18 @@ impl Policy {
                 .unwrap_or_default()
                 .as_bytes(),
         );
-        for l in 0..self.net.layers() {
-            for v in self.net.weights()[l]
-                .iter()
-                .chain(self.net.biases()[l].iter())
-            {
-                hash.eat(&v.to_le_bytes());
+        match &self.net {
+            Net::Mlp(net) => {
+                for l in 0..net.layers() {
+                    for v in net.weights()[l].iter().chain(net.biases()[l].iter()) {
+                        hash.eat(&v.to_le_bytes());
+                    }
+                }
+            }
+            Net::WholeMap(net) => {
+                for v in net.params() {
+                    hash.eat(&v.to_le_bytes());
+                }
             }
         }
         hash.hex()
@@ -211,23 +260,65 @@ impl Policy {
     /// keys in a fixed order (the `safetensors` crate writes metadata from a `HashMap`, whose
     /// order changes from run to run), so the same seed gives the same file.
     pub fn save(&self, path: &Path, grid: (usize, usize), world: &str) -> Result<(), PolicyError> {
-        let format = |e: serde_json::Error| PolicyError::Format(e.to_string());
+        let tensors = self.tensors();
+        let mut header = String::new();
+        self.write_header(&mut header, grid, world, &tensors)?;
+        let offset: usize = tensors.iter().map(|t| t.2.len()).sum();
+        let mut out = Vec::with_capacity(8 + header.len() + offset);
+        out.extend_from_slice(&(header.len() as u64).to_le_bytes());
+        out.extend_from_slice(header.as_bytes());
+        for (_, _, data) in &tensors {
+            out.extend_from_slice(data);
+        }
+        crate::atomic_write::write_atomically(path, &out).map_err(PolicyError::Write)
+    }
+
+    /// The network's tensors (name, shape, little-endian f32 bytes), sorted by name.
+    fn tensors(&self) -> Vec<(String, Vec<usize>, Vec<u8>)> {
+        let bytes = |values: &mut dyn Iterator<Item = f32>| -> Vec<u8> {
+            values.flat_map(f32::to_le_bytes).collect()
+        };
         let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
-        for l in 0..self.net.layers() {
-            let w = &self.net.weights()[l];
-            let row_major: Vec<u8> = (0..w.nrows())
-                .flat_map(|r| (0..w.ncols()).map(move |c| w[(r, c)]))
-                .flat_map(f32::to_le_bytes)
-                .collect();
-            tensors.push((format!("w{l}"), vec![w.nrows(), w.ncols()], row_major));
-            let b: Vec<u8> = self.net.biases()[l]
-                .iter()
-                .flat_map(|v| v.to_le_bytes())
-                .collect();
-            tensors.push((format!("b{l}"), vec![self.net.biases()[l].len()], b));
+        match &self.net {
+            Net::Mlp(net) => {
+                for l in 0..net.layers() {
+                    let w = &net.weights()[l];
+                    let row_major = bytes(
+                        &mut (0..w.nrows()).flat_map(|r| (0..w.ncols()).map(move |c| w[(r, c)])),
+                    );
+                    tensors.push((format!("w{l}"), vec![w.nrows(), w.ncols()], row_major));
+                    let b = &net.biases()[l];
+                    tensors.push((
+                        format!("b{l}"),
+                        vec![b.len()],
+                        bytes(&mut b.iter().copied()),
+                    ));
+                }
+            }
+            Net::WholeMap(net) => {
+                let p = net.params();
+                tensors.push((
+                    VPROP_TENSOR.into(),
+                    vec![p.len()],
+                    bytes(&mut p.iter().copied()),
+                ));
+            }
         }
         tensors.sort_by(|a, b| a.0.cmp(&b.0));
-        let mut header = String::from("{\"__metadata__\":{");
+        tensors
+    }
+
+    /// The safetensors header of `tensors` with the metadata, its keys in a fixed order,
+    /// padded so that the data starts 8-byte aligned.
+    fn write_header(
+        &self,
+        header: &mut String,
+        grid: (usize, usize),
+        world: &str,
+        tensors: &[(String, Vec<usize>, Vec<u8>)],
+    ) -> Result<(), PolicyError> {
+        let format = |e: serde_json::Error| PolicyError::Format(e.to_string());
+        header.push_str("{\"__metadata__\":{");
         let metadata = [
             (
                 META_CONFIG,
@@ -246,7 +337,7 @@ impl Policy {
         }
         header.push('}');
         let mut offset = 0;
-        for (name, shape, data) in &tensors {
+        for (name, shape, data) in tensors {
             header.push_str(&format!(
                 ",{}:{{\"dtype\":\"F32\",\"shape\":{},\"data_offsets\":[{offset},{}]}}",
                 serde_json::to_string(name).map_err(format)?,
@@ -260,13 +351,7 @@ impl Policy {
         while header.len() % 8 != 0 {
             header.push(' ');
         }
-        let mut out = Vec::with_capacity(8 + header.len() + offset);
-        out.extend_from_slice(&(header.len() as u64).to_le_bytes());
-        out.extend_from_slice(header.as_bytes());
-        for (_, _, data) in &tensors {
-            out.extend_from_slice(data);
-        }
-        crate::atomic_write::write_atomically(path, &out).map_err(PolicyError::Write)
+        Ok(())
     }
 
     /// Loads a policy; returns it with the grid size it was trained on.
@@ -317,6 +402,19 @@ impl Policy {
                 grid.0, grid.1
             )));
         }
+        if config.encoding == Encoding::WholeMap {
+            let params =
+                read_tensor(&tensors, VPROP_TENSOR, &[vprop::PARAMETERS]).map_err(corrupt)?;
+            if tensors.names().len() != 1 {
+                return Err(corrupt(format!(
+                    "has {} tensors, the whole-map planner has 1",
+                    tensors.names().len()
+                )));
+            }
+            let net = VProp::from_params(params)
+                .ok_or_else(|| corrupt("bad whole-map parameters".into()))?;
+            return Ok((Policy::whole_map(config, net), grid));
+        }
         let mut sizes = vec![config.encoding.dim(grid.0, grid.1)];
         sizes.extend(&config.hidden);
         sizes.push(4);
@@ -337,7 +435,7 @@ impl Policy {
             )));
         }
         let net = Mlp::from_parts(&sizes, w, b);
-        Ok((Policy { config, net }, grid))
+        Ok((Policy::new(config, net), grid))
     }
 }
 
@@ -361,6 +459,30 @@ fn read_tensor(tensors: &SafeTensors, name: &str, shape: &[usize]) -> Result<Vec
         return Err(format!("tensor {name} holds NaN or infinite values"));
     }
     Ok(values)
+}
+
+/// The greedy walk of the whole-map network `net` from `env`'s situation, at most `limit`
+/// steps: one Q-map of the environment's grid and goal serves the whole walk, and the walk
+/// moves only into free cells (no move where every neighbour is blocked, or where the grid
+/// is larger than the network takes).
+fn whole_map_walk(net: &VProp, env: &mut GridEnv, limit: usize) -> (Vec<Cell>, Option<MoveEvent>) {
+    let mut path = vec![env.agent()];
+    let Ok((input, trace)) = net.q_map(env.grid(), env.goal()) else {
+        return (path, None);
+    };
+    let mut last = None;
+    for _ in 0..limit {
+        let Some(action) = trace.greedy(&input, env.agent()) else {
+            break;
+        };
+        let step = env.step(action);
+        last = Some(step.event);
+        path.push(step.obs);
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    (path, last)
 }
 
 /// Index of the largest value (the first on ties).
@@ -418,7 +540,7 @@ mod tests {
         assert_eq!(bytes, std::fs::read(&b).unwrap());
         // The safetensors crate reads what we wrote.
         let parsed = SafeTensors::deserialize(&bytes).unwrap();
-        assert_eq!(parsed.names().len(), 2 * policy.net().layers());
+        assert_eq!(parsed.names().len(), 2 * policy.mlp().unwrap().layers());
         let (loaded, grid) = Policy::load(&a).unwrap();
         assert_eq!(grid, task.grid_size());
         assert_eq!(loaded, policy);

@@ -2,69 +2,25 @@
 //! draws one world of the set (and, for a share of episodes, a random start and goal on it)
 //! from a seeded stream; the learner is the same one every planner uses. Scoring rolls the
 //! greedy policy out on each task from its own start: a success reaches the goal within
-//! [`SUCCESS_FACTOR`] times the A* length (the one rollout rule, [`super::policy::rollout_cap`]).
+//! [`SUCCESS_FACTOR`](super::rollout::SUCCESS_FACTOR) times the A* length (the one rollout rule, [`super::rollout::rollout_cap`]).
+//! The `whole-map` encoding trains the whole-map planner's network ([`super::vprop`]) instead
+//! of an MLP; its policy is scored the same way.
 
 use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::policy::SUCCESS_FACTOR;
+use super::set_draw::{SetDraw, draw_episode, set_draws, set_envs};
+use super::vprop::train_whole_map;
 use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
-use crate::env::{GridEnv, RewardPreset, random_endpoints};
-use crate::error::SettingError;
+use crate::env::{Encoding, GridEnv};
 use crate::grid::{Cell, Task};
 
-/// How each training episode is drawn from the set.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SetDraw {
-    /// Share of episodes that start and end at random free cells of the drawn world (joined
-    /// by a path) instead of its own start and goal: many more tasks per world.
-    pub random_endpoints: f32,
-    /// An episode is cut off after this many times the A* moves of its endpoints, plus 20.
-    pub step_cap_factor: u32,
-}
-
-impl Default for SetDraw {
-    fn default() -> Self {
-        Self {
-            random_endpoints: SetDraw::RANDOM_ENDPOINTS,
-            step_cap_factor: SUCCESS_FACTOR as u32,
-        }
-    }
-}
-
-impl SetDraw {
-    /// The default share of episodes with random endpoints.
-    pub const RANDOM_ENDPOINTS: f32 = 0.5;
-
-    /// Checks the values; the error names the bad one.
-    pub fn validate(&self) -> Result<(), SettingError> {
-        if !(0.0..=1.0).contains(&self.random_endpoints) {
-            let got = self.random_endpoints;
-            return Err(SettingError::out_of_range(
-                "--random-endpoints",
-                "in [0, 1]",
-                got,
-            ));
-        }
-        if !(1..=1000).contains(&self.step_cap_factor) {
-            let (setting, got) = ("the step cap factor", self.step_cap_factor);
-            return Err(SettingError::out_of_range(
-                setting,
-                "between 1 and 1000",
-                got,
-            ));
-        }
-        Ok(())
-    }
-}
-
 /// Trains `config` on `tasks` (every encoding must be size-independent or the grids equal)
-/// for `config.episodes` episodes; `observe` sees every episode and may stop the run.
+/// for `config.episodes` episodes; `observe` sees every episode and may stop the run. The
+/// `whole-map` encoding trains the whole-map planner (every grid at most 64 x 64 cells).
 pub fn train_on_set(
     tasks: &[Task],
     config: &LearnerConfig,
@@ -73,6 +29,19 @@ pub fn train_on_set(
     stop: Arc<AtomicBool>,
     mut observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
 ) -> TrainOutcome {
+    if config.encoding == Encoding::WholeMap {
+        let outcome = train_whole_map(tasks, config, draw, seed, stop, observe);
+        return TrainOutcome {
+            episodes: outcome.episodes,
+            policy: Policy::whole_map(config.clone(), outcome.net),
+            train_seconds: outcome.train_seconds,
+            env_steps: outcome.env_steps,
+            gradient_steps: outcome.gradient_steps,
+            stopped_early: outcome.stopped_early,
+            settled_after: None,
+            kept_from: None,
+        };
+    }
     let mut envs = set_envs(tasks, config.reward);
     let first = &envs[0];
     let mut learner = Learner::new(config.clone(), first, seed).stop_on(stop);
@@ -95,42 +64,6 @@ pub fn train_on_set(
         }
     }
     learner.outcome(records, started.elapsed().as_secs_f64(), stopped_early)
-}
-
-/// One environment per task of a set, with the `reward` preset.
-pub(crate) fn set_envs(tasks: &[Task], reward: RewardPreset) -> Vec<GridEnv> {
-    tasks
-        .iter()
-        .map(|task| GridEnv::for_task(task, reward))
-        .collect()
-}
-
-/// The stream a run on a set draws its episodes from, its own so that the learner's draws
-/// are those of a one-world run.
-pub(crate) fn set_draws(seed: u64) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_F03A_1100)
-}
-
-/// Draws the next episode's world from `envs` (one per task of `tasks`) and sets its
-/// endpoints (the task's, or random ones for a share `draw.random_endpoints`) and its step
-/// cap; returns the world's index.
-pub(crate) fn draw_episode(
-    envs: &mut [GridEnv],
-    tasks: &[Task],
-    draw: SetDraw,
-    rng: &mut ChaCha8Rng,
-) -> usize {
-    let i = rng.random_range(0..envs.len());
-    let (env, task) = (&mut envs[i], &tasks[i]);
-    let (start, goal) = if rng.random::<f32>() < draw.random_endpoints {
-        random_endpoints(env, rng).unwrap_or((task.start, task.goal))
-    } else {
-        (task.start, task.goal)
-    };
-    env.set_endpoints(start, goal);
-    let moves = env.goal_distance(start).unwrap_or(0);
-    env.set_max_steps(draw.step_cap_factor * moves + 20);
-    i
 }
 
 /// How a greedy policy did on one task.
@@ -158,7 +91,7 @@ impl TaskScore {
 }
 
 /// The greedy rollout of `policy` on `task` from its start, cut by
-/// [`rollout_cap`](super::policy::rollout_cap): the cells visited.
+/// [`rollout_cap`](super::rollout::rollout_cap): the cells visited.
 pub fn greedy_rollout(policy: &Policy, task: &Task) -> Vec<Cell> {
     let mut env = GridEnv::for_task(task, policy.config().reward);
     policy.greedy_path(&mut env)

@@ -71,6 +71,11 @@ pub enum Encoding {
         /// Patch side in cells (odd).
         k: usize,
     },
+    /// The whole map, read by the whole-map planner's value-propagation network (not an
+    /// MLP): it gives the Q-values of every cell in one pass, on any grid of at most 64 x 64
+    /// cells. As an input vector: three cols x rows layers, blocked, the goal and the agent
+    /// (0/1).
+    WholeMap,
 }
 
 /// The largest patch side of a patch encoding.
@@ -90,6 +95,7 @@ impl Encoding {
                 | Encoding::WholeGrid
                 | Encoding::Egocentric { .. }
                 | Encoding::EgocentricGuided { .. }
+                | Encoding::WholeMap
         )
     }
 
@@ -97,7 +103,10 @@ impl Encoding {
     /// episode: then the `shortest` reward's revisit penalty is no hidden state to it. A
     /// one-hot or coordinate input does not show it.
     pub fn shows_visited(self) -> bool {
-        !matches!(self, Encoding::OneHot | Encoding::Coordinates)
+        !matches!(
+            self,
+            Encoding::OneHot | Encoding::Coordinates | Encoding::WholeMap
+        )
     }
 
     /// Whether the input has the same size and meaning on every grid, so that a policy
@@ -105,7 +114,7 @@ impl Encoding {
     pub fn size_independent(self) -> bool {
         matches!(
             self,
-            Encoding::Egocentric { .. } | Encoding::EgocentricGuided { .. }
+            Encoding::Egocentric { .. } | Encoding::EgocentricGuided { .. } | Encoding::WholeMap
         )
     }
 
@@ -156,6 +165,7 @@ impl Encoding {
                 layers * k * k + 12 + 2 * coarse * coarse
             }
             Encoding::EgocentricGuided { k } => 3 * k * k + 16,
+            Encoding::WholeMap => 3 * cols * rows,
         }
     }
 
@@ -251,6 +261,15 @@ impl Encoding {
                         out[base + a as usize] = 1.0;
                     }
                 }
+            }
+            Encoding::WholeMap => {
+                out.fill(0.0);
+                let n = cols * rows;
+                for (i, &blocked) in grid.blocked_flags().iter().enumerate() {
+                    out[i] = f32::from(u8::from(blocked));
+                }
+                out[n + grid.index(g)] = 1.0;
+                out[2 * n + grid.index(a)] = 1.0;
             }
             Encoding::WholeGrid => {
                 for (i, o) in out.iter_mut().enumerate() {

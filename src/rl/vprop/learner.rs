@@ -22,15 +22,15 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{MAX_SIDE, MapInput, PARAMETERS, Trace, VProp, iterations_for};
+use super::{MAX_SIDE, MapInput, PARAMETERS, Trace, VProp, rounds_for};
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 use crate::grid::{Cell, Task};
-use crate::rl::config::{ActionMask, LearnerConfig, LossKind, PriorityError, ReplayKind};
+use crate::rl::config::{LearnerConfig, LossKind, PriorityError, ReplayKind};
 use crate::rl::learner::{bootstrap, priority_error, sample_error, schedule};
 use crate::rl::net::{Adam, SparseBatch};
 use crate::rl::replay::{Batch, Replay, TransitionIn};
-use crate::rl::world_set::{draw_episode, set_draws, set_envs};
-use crate::rl::{EpisodeRecord, SetDraw, TargetRule};
+use crate::rl::set_draw::{SetDraw, draw_episode, set_draws, set_envs};
+use crate::rl::{EpisodeRecord, TargetRule};
 
 /// Environment steps between two recomputations of the acting Q-map.
 const REFRESH: u32 = 16;
@@ -54,17 +54,6 @@ pub struct WholeMapOutcome {
     pub forwards: u64,
     /// Whether the stop flag ended the run.
     pub stopped_early: bool,
-}
-
-/// Why a learner config cannot train the whole-map planner.
-pub fn unsupported(config: &LearnerConfig) -> Option<&'static str> {
-    if config.n_step != 1 {
-        Some("n-step returns (the whole-map planner takes one-step transitions)")
-    } else if config.mask == ActionMask::Tabu {
-        Some("the tabu mask (the whole-map planner's input has no visited cells)")
-    } else {
-        None
-    }
 }
 
 /// The learner: three networks, the optimiser and the replay.
@@ -109,7 +98,9 @@ fn decode(states: &SparseBatch, b: usize) -> (usize, Cell, Cell) {
 impl<'a> Learner<'a> {
     fn new(tasks: &'a [Task], config: LearnerConfig, seed: u64) -> Learner<'a> {
         let mut init = ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
-        let online = VProp::new(&mut init);
+        let rewards = config.reward.table();
+        let walk = rewards.fresh / (1.0 - config.gamma).max(1e-3);
+        let online = VProp::new(&mut init).with_read_out(walk, rewards.goal);
         let b = config.batch_size;
         Learner {
             tasks,
@@ -258,7 +249,7 @@ impl<'a> Learner<'a> {
         let (world, goal) = (group[0].0, group[0].1);
         let grid = &self.tasks[world].grid;
         let input = MapInput::new(grid, goal).expect("checked before training");
-        let k = iterations_for(grid, goal);
+        let k = rounds_for(grid, goal);
         let mut online = Trace::default();
         self.online.forward(&input, k, true, &mut online);
         let mut target = Trace::default();
@@ -312,7 +303,8 @@ impl<'a> Learner<'a> {
 /// Trains the whole-map planner with `config` on `tasks` for `config.episodes` episodes,
 /// each on a world drawn from the set with its endpoints drawn as `draw` says; `observe` sees
 /// every episode and may stop the run, as may `stop`. Every task must fit the planner
-/// ([`MapInput::new`]) and `config` must be supported ([`unsupported`]).
+/// ([`MapInput::new`]) and `config` valid ([`LearnerConfig::validate`]: one-step
+/// transitions, no tabu mask).
 pub fn train_whole_map(
     tasks: &[Task],
     config: &LearnerConfig,

@@ -1,51 +1,70 @@
-//! The whole-map planner's network: value propagation (after VProp, Nardelli et al. 2019, and
-//! Value Iteration Networks, Tamar et al. 2016). It sees the whole grid, not a window, and
-//! gives the Q-values of every cell and move in one pass.
+//! The whole-map planner's network: value propagation in log space (after MVProp, Nardelli
+//! et al. 2019, and Value Iteration Networks, Tamar et al. 2016). It sees the whole grid, not
+//! a window, and gives the Q-values of every cell and move in one pass.
 //!
-//! Each cell c of the grid, padded by one ring of blocked cells, gets from a 3 x 3
-//! convolution of the input channels (blocked, goal) a reward `r_c` and, through a sigmoid,
-//! a propagation `p_c` in (0, 1). Then `K` steps of value iteration, each cell at once:
+//! Each cell c of the grid, padded by one ring of blocked cells, gets the log of a reward
+//! `ρ_c = ln σ(·)` for ending there, from the cell's own channels (blocked, goal), and the
+//! log of a propagation `π_c = ln σ(·)` through it, from a 3 x 3 convolution of the blocked
+//! channel; both are below 0. Then rounds of
+//! max-plus value iteration, every cell at once, and an affine read-out:
 //!
 //! ```text
-//! v⁰_c = r_c,    vᵏ_c = r_c + p_c · max over the 4-neighbours n of c of vᵏ⁻¹_n
+//! l⁰_c = ρ_c,    lᵏ_c = max(ρ_c, π_c + max over the 4-neighbours n of c of lᵏ⁻¹_n),
+//! Q(s, a) = exp(α + l_{s+a}) + β.
 //! ```
 //!
-//! `v_c` is the value of entering c: the reward of the move plus the discounted value of the
-//! best move on, so the network has learned the Bellman equation when `r` is the reward of
-//! entering a cell and `p` the discount on free cells (0 at the goal, which ends an episode).
-//! The Q-value of a move is the value of the cell it enters: `Q(s, a) = v^K_{s + a}`. The
-//! planner sees the map, so it never moves into a blocked cell ([`Trace::greedy`] masks
-//! them); blocked cells only have to learn to stop values (a low `r`, `p` near 0). Values
-//! travel one cell per iteration, so `K` must reach the farthest cell from the goal;
-//! [`iterations_for`] gives a bound.
+//! `l_c` is the log of the best over walks from c of the reward at the walk's end times the
+//! propagations on the way. With `ρ = 0` at the goal and far below 0 elsewhere, `π = ln γ` on
+//! free cells and far below 0 on blocked ones, `l_c = d_c ln γ` for the moves `d_c` from c
+//! to the goal, and a reward of `-c` per move and `G` at the goal gives exactly
+//! `Q = (G + c / (1 - γ)) γ^d - c / (1 - γ)`: that is the read-out with `α = ln(G + c / (1 -
+//! γ))`, `β = -c / (1 - γ)`. The network can therefore represent the grid task's optimal
+//! Q-values on every map, and it has to learn them from rewards.
 //!
-//! The convolution is the same everywhere, so a cell's Q-values depend only on the cells
-//! within `K + 1` of it, the same wherever those lie and whatever the grid's size; the
-//! network has 38 parameters.
-//! Backward runs the iterations in reverse through the recorded maxima (the subgradient of a
-//! max goes to its argmax). Written here, not taken from a tensor crate, because the work is
-//! K rounds of a 4-neighbour max over a few thousand cells, which is a loop and not a
-//! convolution a library speeds up; the measurement is in `docs/benchmarks/`.
+//! Why this form and not VProp's `v = r + p · max v` (the first version here): there the
+//! value of a cell far from the goal is a sum close to its limit `r / (1 - p)`, and the goal's
+//! part shrinks by `p` per move, so along a long corridor neighbours differ by less than a
+//! 32-bit float resolves and the walk loops. In log space the neighbours differ by `π`, a
+//! fixed amount, at any distance; the greedy move compares log values, which the positive
+//! scale orders as the Q-values. Measured in `docs/whole-map.md`.
+//!
+//! The values only rise from round to round, and a round that changes nothing ends the pass.
+//! Values travel one cell per round, so the budget must reach the farthest cell from the
+//! goal; [`rounds_for`] gives one. The convolution is the same everywhere, so a cell's
+//! Q-values depend only on the cells within the rounds of it, the same wherever those lie
+//! and whatever the grid's size; the network has 15 parameters. The reward sees only its cell
+//! and the propagation never sees the goal: a first version with 3 x 3 convolutions of both
+//! channels for both learned to flatten the values round the goal (propagation 1 there), so
+//! cells beside it tied with it and the walk stopped next to it.
+//!
+//! Backward follows each derivative along the chain of cells its value came from (the
+//! subgradient of a max goes to its argmax): the rounds times the moves with an error, not
+//! times the cells. Written here, not taken from a tensor crate, because the work is rounds
+//! of a 4-neighbour max over a few thousand cells, which is a loop and not a convolution a
+//! library speeds up; the measurement is in `docs/benchmarks/`.
 
 use rand::Rng;
 
 use crate::env::Action;
 use crate::error::MapTooLarge;
-use crate::grid::{Cell, OccupancyGrid, Task, distances_from};
-use crate::rl::rollout_cap;
+use crate::grid::{Cell, OccupancyGrid, distances_from};
 
 mod learner;
 
-pub use learner::{WholeMapOutcome, train_whole_map, unsupported};
+pub use learner::{WholeMapOutcome, train_whole_map};
 
 /// The largest grid side the planner takes (cells).
 pub const MAX_SIDE: usize = 64;
 /// Input channels per cell: blocked (the padding ring too), goal.
 pub const CHANNELS: usize = 2;
-/// Weights of one 3 x 3 convolution over the channels, and its bias.
-const CONV: usize = CHANNELS * 9 + 1;
-/// All parameters: the reward convolution, then the propagation convolution.
-pub const PARAMETERS: usize = 2 * CONV;
+/// The reward's parameters: a weight per channel of the cell itself, and a bias.
+const REWARD: usize = CHANNELS + 1;
+/// The propagation's parameters: a 3 x 3 convolution of the blocked channel, and a bias.
+const PROPAGATION: usize = 9 + 1;
+/// The index of the read-out's scale (its log); the offset follows it.
+const ALPHA: usize = REWARD + PROPAGATION;
+/// All parameters: the reward's, the propagation's, the read-out's scale and offset.
+pub const PARAMETERS: usize = ALPHA + 2;
 
 /// The network's input: a grid and its goal, padded by one ring of blocked cells.
 #[derive(Clone, Debug, PartialEq)]
@@ -128,11 +147,11 @@ impl MapInput {
     }
 }
 
-/// The iterations of a pass on `grid` toward `goal`: enough for the goal's value to reach
+/// The rounds of a pass on `grid` toward `goal`: enough for the goal's value to reach
 /// every cell that can reach the goal, the most moves from the goal to one of them, plus two
 /// (the move into the goal, and the blocked cells beside the farthest). A compute budget
 /// only: the network never sees the distances.
-pub fn iterations_for(grid: &OccupancyGrid, goal: Cell) -> usize {
+pub fn rounds_for(grid: &OccupancyGrid, goal: Cell) -> usize {
     let farthest = distances_from(grid, goal)
         .into_iter()
         .filter(|d| *d != u32::MAX)
@@ -141,52 +160,37 @@ pub fn iterations_for(grid: &OccupancyGrid, goal: Cell) -> usize {
     farthest as usize + 2
 }
 
-/// The greedy rollout of `net` on `task` from its start: the cells visited, ending at the
-/// goal, where every move is blocked, at a cell visited before (the map is static, so the
-/// walk would loop), or after [`rollout_cap`] moves.
-pub fn greedy_rollout(net: &VProp, task: &Task) -> Result<Vec<Cell>, MapTooLarge> {
-    let (input, trace) = net.q_map(&task.grid, task.goal)?;
-    let mut path = vec![task.start];
-    let mut seen = vec![false; task.grid.cols() * task.grid.rows()];
-    seen[task.grid.index(task.start)] = true;
-    let mut here = task.start;
-    for _ in 0..rollout_cap(task.shortest_moves()) {
-        let Some(action) = trace.greedy(&input, here).filter(|_| here != task.goal) else {
-            break;
-        };
-        let (dc, dr) = action.delta();
-        here = Cell::new(
-            (i32::from(here.col) + dc) as u16,
-            (i32::from(here.row) + dr) as u16,
-        );
-        path.push(here);
-        if std::mem::replace(&mut seen[task.grid.index(here)], true) {
-            break;
-        }
-    }
-    Ok(path)
-}
-
 /// What a forward pass keeps for the Q-values and the backward pass.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
-    /// Per padded cell: the reward, the propagation.
-    r: Vec<f32>,
-    p: Vec<f32>,
-    /// The values after the last iteration.
-    v: Vec<f32>,
-    /// Per iteration k >= 1 and padded cell: the neighbours' max of iteration k - 1, and its
-    /// argmax (a padded index), kept only when the pass records.
-    maxima: Vec<f32>,
+    /// Per padded cell: the log reward of ending there, the log propagation.
+    rho: Vec<f32>,
+    pi: Vec<f32>,
+    /// The log values after the last round.
+    l: Vec<f32>,
+    /// The value's scale (log) and offset.
+    alpha: f32,
+    beta: f32,
+    /// Per round and padded cell, where its value came from: the padded index of the
+    /// neighbour it propagated, or [`OWN`] for its own reward; kept only when recording.
     argmax: Vec<u32>,
-    iterations: usize,
+    /// Rounds run (the budget, or fewer once a round changed nothing).
+    rounds: usize,
     recorded: bool,
 }
 
+/// In a recorded round, a value that is the cell's own reward.
+const OWN: u32 = u32::MAX;
+
 impl Trace {
+    /// The log value of entering the padded index `i`.
+    fn log_value(&self, i: usize) -> f32 {
+        self.l[i]
+    }
+
     /// The Q-value of moving from the grid cell `cell` by `action`.
     pub fn q(&self, input: &MapInput, cell: Cell, action: Action) -> f32 {
-        self.v[input.entered(cell, action)]
+        (self.alpha + self.log_value(input.entered(cell, action))).exp() + self.beta
     }
 
     /// The four Q-values of `cell`, in action order.
@@ -194,14 +198,20 @@ impl Trace {
         Action::ALL.map(|a| self.q(input, cell, a))
     }
 
+    /// The rounds the pass ran.
+    pub fn rounds(&self) -> usize {
+        self.rounds
+    }
+
     /// The move from `cell` into a free cell with the largest Q-value (the first of equals),
-    /// `None` when every neighbour is blocked.
+    /// `None` when every neighbour is blocked. It compares the log values, which order the
+    /// moves as the Q-values do (the scale is positive) without the rounding of the offset.
     pub fn greedy(&self, input: &MapInput, cell: Cell) -> Option<Action> {
         let mut best: Option<(Action, f32)> = None;
         for action in Action::ALL {
-            let q = self.q(input, cell, action);
-            if input.free_move(cell, action) && best.is_none_or(|(_, b)| q > b) {
-                best = Some((action, q));
+            let l = self.log_value(input.entered(cell, action));
+            if input.free_move(cell, action) && best.is_none_or(|(_, b)| l > b) {
+                best = Some((action, l));
             }
         }
         best.map(|(a, _)| a)
@@ -214,25 +224,39 @@ pub struct VProp {
     params: Vec<f32>,
 }
 
-/// The logistic function.
-fn sigmoid(z: f32) -> f32 {
-    1.0 / (1.0 + (-z).exp())
+/// `ln σ(z)`, without overflow.
+fn log_sigmoid(z: f32) -> f32 {
+    z.min(0.0) - (-z.abs()).exp().ln_1p()
 }
 
 impl VProp {
-    /// Small random convolutions, the reward's bias starting at -0.1 and the propagation's
-    /// near 0.95: a walk that does not reach the goal starts out losing value.
+    /// The same reward on every cell (weights 0, bias -1: nothing singled out yet, and every
+    /// value starts as its cell's own, so every reward weight gets a gradient; a max-plus pass
+    /// gives none to a reward no value comes from), a small random propagation kernel with
+    /// its bias near 0.95; scale 1, offset 0.
     pub fn new(rng: &mut impl Rng) -> VProp {
         let mut params: Vec<f32> = (0..PARAMETERS)
             .map(|_| rng.random_range(-0.1f32..0.1))
             .collect();
-        params[CONV - 1] = -0.1;
-        params[2 * CONV - 1] = 3.0;
+        params[..REWARD].copy_from_slice(&[0.0, 0.0, -1.0]);
+        params[ALPHA - 1] = 3.0;
+        params[ALPHA] = 0.0;
+        params[ALPHA + 1] = 0.0;
         VProp { params }
     }
 
-    /// The parameters: the reward convolution (channel-major 3 x 3 weights, bias), then the
-    /// propagation's.
+    /// The network with its read-out set to span `walk` (the value of moving forever
+    /// without reaching the goal) to `goal` (the value of entering the goal): a log value of
+    /// 0 reads `goal`, a very low one `walk`. The learner starts from the reward's values, as
+    /// an output layer starts from the targets' scale; they are learned from there.
+    pub fn with_read_out(mut self, walk: f32, goal: f32) -> VProp {
+        self.params[ALPHA] = (goal - walk).abs().max(0.1).ln();
+        self.params[ALPHA + 1] = walk;
+        self
+    }
+
+    /// The parameters: the reward's (blocked, goal, bias), the propagation's (3 x 3 weights
+    /// of the blocked channel, row below first, then the bias), the scale's log, the offset.
     pub fn params(&self) -> &[f32] {
         &self.params
     }
@@ -248,55 +272,71 @@ impl VProp {
             .then_some(VProp { params })
     }
 
-    /// The 3 x 3 convolution `w` (of `CONV` weights) at padded index `i`, the padding's
-    /// padding counted as blocked.
-    fn conv(&self, input: &MapInput, w: &[f32], i: usize) -> f32 {
-        let mut z = w[CONV - 1];
-        for_patch(input, i, |k, x| {
-            for (ch, &value) in x.iter().enumerate() {
-                z += w[ch * 9 + k] * value;
-            }
-        });
+    /// The logit of the reward of ending at padded index `i`: the cell's own channels.
+    fn reward_logit(&self, input: &MapInput, i: usize) -> f32 {
+        let w = &self.params[..REWARD];
+        let [blocked, goal] = input.channels[i];
+        w[0] * blocked + w[1] * goal + w[2]
+    }
+
+    /// The logit of the propagation through padded index `i`: a 3 x 3 convolution of the
+    /// blocked channel, the padding's padding counted as blocked.
+    fn propagation_logit(&self, input: &MapInput, i: usize) -> f32 {
+        let w = &self.params[REWARD..ALPHA];
+        let mut z = w[9];
+        for_patch(input, i, |k, x| z += w[k] * x[0]);
         z
     }
 
-    /// The forward pass over `input` with `iterations` rounds of propagation, into `trace`;
-    /// with `record`, what the backward pass needs is kept.
-    pub fn forward(&self, input: &MapInput, iterations: usize, record: bool, trace: &mut Trace) {
+    /// The forward pass over `input` with at most `rounds` rounds of propagation, into
+    /// `trace`; with `record`, what the backward pass needs is kept. The values only rise
+    /// from round to round, so a round that changes nothing ends the pass: more rounds would
+    /// give the same values and the same gradient.
+    pub fn forward(&self, input: &MapInput, rounds: usize, record: bool, trace: &mut Trace) {
         let n = input.len();
-        let (wr, wp) = self.params.split_at(CONV);
-        trace.r = (0..n).map(|i| self.conv(input, wr, i)).collect();
-        trace.p = (0..n).map(|i| sigmoid(self.conv(input, wp, i))).collect();
-        trace.v.clone_from(&trace.r);
-        trace.iterations = iterations;
+        trace.rho = (0..n)
+            .map(|i| log_sigmoid(self.reward_logit(input, i)))
+            .collect();
+        trace.pi = (0..n)
+            .map(|i| log_sigmoid(self.propagation_logit(input, i)))
+            .collect();
+        trace.l.clone_from(&trace.rho);
+        (trace.alpha, trace.beta) = (self.params[ALPHA], self.params[ALPHA + 1]);
         trace.recorded = record;
-        trace.maxima.clear();
         trace.argmax.clear();
-        if record {
-            trace.maxima.reserve(iterations * n);
-            trace.argmax.reserve(iterations * n);
-        }
+        trace.rounds = 0;
         let mut next = vec![0.0; n];
-        for _ in 0..iterations {
+        while trace.rounds < rounds {
+            let mut changed = false;
             for (i, slot) in next.iter_mut().enumerate() {
-                let (mut best, mut at) = (f32::NEG_INFINITY, i);
+                let (mut best, mut at) = (f32::NEG_INFINITY, OWN);
                 for j in input.neighbours(i) {
-                    if j != usize::MAX && trace.v[j] > best {
-                        (best, at) = (trace.v[j], j);
+                    if j != usize::MAX && trace.l[j] > best {
+                        (best, at) = (trace.l[j], j as u32);
                     }
                 }
-                *slot = trace.r[i] + trace.p[i] * best;
+                let moved = trace.pi[i] + best;
+                if moved > trace.rho[i] {
+                    *slot = moved;
+                } else {
+                    (*slot, at) = (trace.rho[i], OWN);
+                }
+                changed |= *slot != trace.l[i];
                 if record {
-                    trace.maxima.push(best);
-                    trace.argmax.push(at as u32);
+                    trace.argmax.push(at);
                 }
             }
-            std::mem::swap(&mut trace.v, &mut next);
+            if !changed {
+                trace.argmax.truncate(trace.rounds * n);
+                break;
+            }
+            std::mem::swap(&mut trace.l, &mut next);
+            trace.rounds += 1;
         }
     }
 
     /// The Q-map of `grid` with the goal at `goal`: its input and an unrecorded pass with the
-    /// iterations the goal needs ([`iterations_for`]).
+    /// rounds the goal needs ([`rounds_for`]).
     pub fn q_map(
         &self,
         grid: &OccupancyGrid,
@@ -304,12 +344,14 @@ impl VProp {
     ) -> Result<(MapInput, Trace), MapTooLarge> {
         let input = MapInput::new(grid, goal)?;
         let mut trace = Trace::default();
-        self.forward(&input, iterations_for(grid, goal), false, &mut trace);
+        self.forward(&input, rounds_for(grid, goal), false, &mut trace);
         Ok((input, trace))
     }
 
     /// Adds to `grads` (`PARAMETERS` of them) the gradient of a loss whose derivatives with
     /// respect to Q-values are `dq` (cell, move, dL/dQ), through a recorded forward `trace`.
+    /// Each value came from one place, so a derivative follows one chain back through the
+    /// rounds: the work is the rounds times the moves in `dq`, not times the cells.
     pub fn backward(
         &self,
         input: &MapInput,
@@ -319,47 +361,54 @@ impl VProp {
     ) {
         assert!(trace.recorded, "backward needs a recorded forward pass");
         let n = input.len();
-        let mut dv = vec![0.0f32; n];
+        let (mut drho, mut dpi) = (vec![0.0f32; n], vec![0.0f32; n]);
+        // (padded index, dL/dl) chains, walked from the last round to the first.
+        let mut chains: Vec<(usize, f32)> = Vec::with_capacity(dq.len());
         for &(cell, action, d) in dq {
-            dv[input.entered(cell, action)] += d;
+            let j = input.entered(cell, action);
+            let e = (trace.alpha + trace.l[j]).exp();
+            grads[ALPHA] += d * e;
+            grads[ALPHA + 1] += d;
+            chains.push((j, d * e));
         }
-        let (mut dr, mut dp) = (vec![0.0f32; n], vec![0.0f32; n]);
-        let mut before = vec![0.0f32; n];
-        for k in (0..trace.iterations).rev() {
-            before.fill(0.0);
-            let (maxima, argmax) = (
-                &trace.maxima[k * n..(k + 1) * n],
-                &trace.argmax[k * n..(k + 1) * n],
-            );
-            for i in 0..n {
-                let d = dv[i];
-                if d != 0.0 {
-                    dr[i] += d;
-                    dp[i] += d * maxima[i];
-                    before[argmax[i] as usize] += d * trace.p[i];
+        for k in (0..trace.rounds).rev() {
+            let argmax = &trace.argmax[k * n..(k + 1) * n];
+            for (i, d) in &mut chains {
+                if *d == 0.0 {
+                    continue;
+                }
+                match argmax[*i] {
+                    OWN => {
+                        drho[*i] += *d;
+                        *d = 0.0;
+                    }
+                    from => {
+                        dpi[*i] += *d;
+                        *i = from as usize;
+                    }
                 }
             }
-            std::mem::swap(&mut dv, &mut before);
         }
-        // v⁰ = r.
-        for i in 0..n {
-            dr[i] += dv[i];
+        // Round 0 is the rewards.
+        for (i, d) in chains {
+            drho[i] += d;
         }
-        let (gr, gp) = grads.split_at_mut(CONV);
+        let (gr, rest) = grads.split_at_mut(REWARD);
+        let gp = &mut rest[..PROPAGATION];
+        // d ln σ(z) / dz = 1 - σ(z) = 1 - exp(ln σ(z)).
         for i in 0..n {
-            let dz = dp[i] * trace.p[i] * (1.0 - trace.p[i]);
-            let (a, b) = (dr[i], dz);
-            if a == 0.0 && b == 0.0 {
-                continue;
+            let a = drho[i] * (1.0 - trace.rho[i].exp());
+            if a != 0.0 {
+                let [blocked, goal] = input.channels[i];
+                gr[0] += a * blocked;
+                gr[1] += a * goal;
+                gr[2] += a;
             }
-            for_patch(input, i, |k, x| {
-                for (ch, &value) in x.iter().enumerate() {
-                    gr[ch * 9 + k] += a * value;
-                    gp[ch * 9 + k] += b * value;
-                }
-            });
-            gr[CONV - 1] += a;
-            gp[CONV - 1] += b;
+            let b = dpi[i] * (1.0 - trace.pi[i].exp());
+            if b != 0.0 {
+                for_patch(input, i, |k, x| gp[k] += b * x[0]);
+                gp[9] += b;
+            }
         }
     }
 }

@@ -20,25 +20,33 @@ fn free_cell(rng: &mut ChaCha8Rng, grid: &OccupancyGrid) -> Cell {
     }
 }
 
-/// Parameters that make the network value iteration of the grid task: entering a free cell
-/// rewards -1, the goal +10 and ends the episode, a blocked cell -100 and stops values; the
-/// discount on free cells is 0.95. Only the centre of each 3 x 3 kernel is used.
+/// Parameters that make the network value iteration of the grid task with the `steps`
+/// reward (-0.05 a move, +1 at the goal) and the discount 0.95: the log reward 0 at the goal
+/// and -40 elsewhere, the log propagation ln 0.95 on free cells and about -80 on blocked
+/// ones (the propagation kernel's centre), the read-out's scale 1 + 0.05 / 0.05 and offset
+/// -1.
 fn value_iteration() -> VProp {
     let mut params = vec![0.0; PARAMETERS];
-    let centre = 4;
-    // Reward: bias -1, blocked -99 more, goal 11 more.
-    params[centre] = -99.0;
-    params[9 + centre] = 11.0;
-    params[CONV - 1] = -1.0;
-    // Propagation: logit(0.95), and far below zero on blocked cells and the goal.
-    params[CONV + centre] = -40.0;
-    params[CONV + 9 + centre] = -40.0;
-    params[2 * CONV - 1] = (0.95f32 / 0.05).ln();
+    // Reward: -40 everywhere, +40 at the goal (ln σ(40) rounds to 0).
+    params[1] = 80.0;
+    params[REWARD - 1] = -40.0;
+    // Propagation: logit(0.95), far below zero on blocked cells (the kernel's centre).
+    params[REWARD + 4] = -80.0;
+    params[ALPHA - 1] = (0.95f32 / 0.05).ln();
+    params[ALPHA] = 2.0f32.ln();
+    params[ALPHA + 1] = -1.0;
     VProp::from_params(params).unwrap()
 }
 
+/// The optimal Q-value of entering a cell `d` moves from the goal under `value_iteration`'s
+/// reward and discount.
+fn optimal_q(d: u32) -> f32 {
+    let gamma = 0.95f32;
+    (0..d).fold(1.0, |q, _| -0.05 + gamma * q)
+}
+
 #[test]
-fn with_value_iteration_parameters_the_greedy_moves_are_shortest_paths() {
+fn with_value_iteration_parameters_the_greedy_moves_are_shortest_paths_and_q_optimal() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for _ in 0..20 {
         let (cols, rows) = (rng.random_range(3..20), rng.random_range(3..20));
@@ -46,7 +54,7 @@ fn with_value_iteration_parameters_the_greedy_moves_are_shortest_paths() {
         let goal = free_cell(&mut rng, &grid);
         let input = MapInput::new(&grid, goal).unwrap();
         let mut trace = Trace::default();
-        value_iteration().forward(&input, iterations_for(&grid, goal), false, &mut trace);
+        value_iteration().forward(&input, rounds_for(&grid, goal), false, &mut trace);
         let distance = distances_from(&grid, goal);
         for i in 0..cols * rows {
             let cell = grid.cell_of_index(i);
@@ -64,6 +72,9 @@ fn with_value_iteration_parameters_the_greedy_moves_are_shortest_paths() {
                 distance[i],
                 "{cell:?} -> {next:?} ({cols} x {rows})"
             );
+            let q = trace.q(&input, cell, action);
+            let exact = optimal_q(distance[grid.index(next)]);
+            assert!((q - exact).abs() < 1e-4, "{cell:?}: Q {q}, optimal {exact}");
         }
     }
 }
@@ -155,7 +166,12 @@ fn the_q_map_is_the_same_wherever_the_same_surroundings_lie() {
     let (small, goal_small) = embedded(&pattern, 25, 25, 10, 10);
     let (large, goal_large) = embedded(&pattern, 40, 33, 21, 14);
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let net = VProp::new(&mut rng);
+    // Random parameters, the goal's reward raised so that its value spreads.
+    let mut params: Vec<f32> = (0..PARAMETERS)
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
+    params[1] = 3.0;
+    let net = VProp::from_params(params).unwrap();
     let q_map = |grid: &OccupancyGrid, goal: Cell, col: usize, row: usize| {
         let input = MapInput::new(grid, goal).unwrap();
         let mut trace = Trace::default();
@@ -192,10 +208,11 @@ mod training {
     use std::sync::Arc;
     use std::sync::atomic::AtomicBool;
 
-    use super::super::{greedy_rollout, train_whole_map};
+    use super::super::train_whole_map;
+    use crate::env::Encoding;
     use crate::generate::{GenKind, GenOptions, generate};
     use crate::grid::Task;
-    use crate::rl::{Algo, LearnerConfig, SetDraw, SetSummary, TaskScore};
+    use crate::rl::{Algo, LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, score};
 
     fn tiny(kind: GenKind, seeds: std::ops::Range<u64>) -> Vec<Task> {
         let options = GenOptions {
@@ -208,12 +225,26 @@ mod training {
             .collect()
     }
 
+    /// The scores of `net`'s greedy rollouts, as the held-out benchmark judges a policy.
     fn summary(net: &super::VProp, tasks: &[Task]) -> SetSummary {
-        let scores: Vec<TaskScore> = tasks
-            .iter()
-            .map(|t| TaskScore::of(t, &greedy_rollout(net, t).unwrap()))
-            .collect();
+        let policy = Policy::whole_map(config(), net.clone());
+        let scores: Vec<TaskScore> = tasks.iter().map(|t| score(&policy, t)).collect();
         SetSummary::of(&scores)
+    }
+
+    /// DDQN on the whole map, with a small budget for tiny mazes.
+    fn config() -> LearnerConfig {
+        let base = LearnerConfig {
+            encoding: Encoding::WholeMap,
+            ..Algo::Ddqn.config().for_world_set()
+        };
+        LearnerConfig {
+            episodes: 600,
+            learning_starts: 200,
+            train_frequency: 4,
+            target_period: 100,
+            ..base.for_whole_map(|_| false)
+        }
     }
 
     /// A small DDQN run on 30 tiny mazes solves mazes it never saw, which the untrained
@@ -223,21 +254,8 @@ mod training {
     fn trained_on_tiny_mazes_it_solves_unseen_ones() {
         let train = tiny(GenKind::Maze, 0..30);
         let test = tiny(GenKind::Maze, 1_000_000..1_000_030);
-        let config = LearnerConfig {
-            episodes: 600,
-            gamma: 0.99,
-            batch_size: 32,
-            learning_starts: 200,
-            train_frequency: 4,
-            target_period: 100,
-            learning_rate: 3e-2,
-            learning_rate_end: 3e-3,
-            ..Algo::Ddqn.config().for_world_set()
-        };
-        let config = LearnerConfig {
-            reward: crate::env::RewardPreset::Steps,
-            ..config
-        };
+        let config = config();
+        config.validate().unwrap();
         let stop = Arc::new(AtomicBool::new(false));
         let outcome = train_whole_map(&train, &config, SetDraw::default(), 1, stop, |_| {
             ControlFlow::Continue(())
