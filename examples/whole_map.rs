@@ -6,7 +6,10 @@
 //!
 //!   cargo run --release --example whole_map -- [--algo A] [--episodes N] [--seed S]
 //!       [--train KIND:FIRST..LAST] [--test KIND:FIRST..LAST ...] [--size CELLS]
-//!       [--train-frequency STEPS] [--gamma G]
+//!       [--train-frequency STEPS] [--target-period STEPS] [--gamma G] [--test-size CELLS]
+//!
+//! `--size` is the side of the training worlds (cells and metres, default 30), `--test-size`
+//! that of the test worlds (default: `--size`).
 use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -45,8 +48,10 @@ fn main() {
     let episodes: usize = value("--episodes").map_or(3000, |v| v.parse().unwrap());
     let seed: u64 = value("--seed").map_or(1, |v| v.parse().unwrap());
     let size: usize = value("--size").map_or(30, |v| v.parse().unwrap());
+    let test_size: usize = value("--test-size").map_or(size, |v| v.parse().unwrap());
     let every: usize = value("--train-frequency").map_or(32, |v| v.parse().unwrap());
     let gamma: f32 = value("--gamma").map_or(0.99, |v| v.parse().unwrap());
+    let target_period: usize = value("--target-period").map_or(50, |v| v.parse().unwrap());
     let train = tasks(&value("--train").unwrap_or("mixed:0..500".into()), size);
     let tests: Vec<String> = args
         .windows(2)
@@ -61,6 +66,7 @@ fn main() {
         episodes,
         gamma,
         train_frequency: every,
+        target_period,
         ..base.for_whole_map(|_| false)
     };
     if let Err(e) = config.validate() {
@@ -82,11 +88,11 @@ fn main() {
     );
     println!("\n| test set | tasks | success | mean ratio | worst ratio |\n|---|---|---|---|---|");
     for spec in &tests {
-        let set = tasks(spec, size);
+        let set = tasks(spec, test_size);
         let scores: Vec<TaskScore> = set.iter().map(|t| score(&policy, t)).collect();
         let s = SetSummary::of(&scores);
         println!(
-            "| {spec} | {} | {:.1}% | {} | {} |",
+            "| {spec} ({test_size} x {test_size}) | {} | {:.1}% | {} | {} |",
             s.tasks,
             100.0 * s.success_rate,
             s.mean_ratio.map_or("-".into(), |r| format!("{r:.3}")),

@@ -50,16 +50,14 @@ def table(result, title):
     print()
 
 
-def main():
-    out = Path(sys.argv[1])
-    main_result = load(out / "main")
-    if main_result:
-        table(main_result, "Trained on the mixed generator")
+def matrix(out, prefix, main_result, title):
+    """The cross-generator matrix of the runs OUT/PREFIX-KIND, with the mixed row from
+    main_result's runs of the same planners."""
     kinds = ["rocks", "orchard", "maze", "rooms"]
-    cross = {k: load(out / f"cross-{k}") for k in kinds}
+    cross = {k: load(out / f"{prefix}-{k}") for k in kinds}
     if any(cross.values()):
         sets = None
-        print("### Cross-generator matrix: success % on held-out worlds (mean over the planners and seeds of each row)\n")
+        print(f"### {title}: success % on held-out worlds (mean over the planners and seeds of each row)\n")
         for kind, result in cross.items():
             if not result:
                 continue
@@ -81,9 +79,21 @@ def main():
             label = ", ".join(sorted(cross_algos))
             print(f"| mixed (main table: {label}) | " + " | ".join(fmt(mean(by_set.get(s, [])), ".1f") for s in sets) + " |")
         print()
+
+
+def main():
+    out = Path(sys.argv[1])
+    main_result = load(out / "main")
+    if main_result:
+        table(main_result, "Trained on the mixed generator")
+    matrix(out, "cross", main_result, "Cross-generator matrix")
     guided = load(out / "guided")
     if guided:
         table(guided, "A*-guided input (the next move of a shortest path is part of the input: a different claim)")
+    whole_map = load(out / "whole-map")
+    if whole_map:
+        table(whole_map, "The whole-map planner (value propagation over the whole grid), trained on the mixed generator")
+    matrix(out, "whole-map-cross", whole_map, "The whole-map planner's cross-generator matrix")
 
 
 if __name__ == "__main__":

@@ -8,12 +8,14 @@
 #   scripts/whole-map.sh [OUT]
 #
 # Environment: ALGO (ddqn), EPISODES (3000), SEED (1), TRAIN (mixed:0..500),
-# TRAIN_FREQUENCY (32: environment steps per gradient step), GAMMA (0.99).
+# TRAIN_FREQUENCY (32: environment steps per gradient step), TARGET_PERIOD (50: gradient
+# steps between target renewals), GAMMA (0.99), SIZE (30: cells a side of the training
+# worlds), TEST_SIZE (SIZE: of the test worlds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 algo="${ALGO:-ddqn}"
 episodes="${EPISODES:-3000}"
-out="${1:-docs/results/whole-map/$algo-$episodes-gamma-${GAMMA:-0.99}.md}"
+out="${1:-docs/results/whole-map/$algo-$episodes.md}"
 mkdir -p "$(dirname "$out")"
 cargo build --release --quiet --example whole_map
 bin="${CARGO_TARGET_DIR:-target}/release/examples/whole_map"
@@ -23,10 +25,13 @@ for kind in rocks orchard maze rooms; do tests+=(--test "$kind:1000000..1000200"
     echo "# The whole-map planner, $algo, $episodes episodes"
     echo
     echo "Written by \`scripts/whole-map.sh\` on $(date -u +%Y-%m-%d): trained on ${TRAIN:-mixed:0..500}"
-    echo "(30 x 30 cells), seed ${SEED:-1}, discount ${GAMMA:-0.99}, one gradient step every ${TRAIN_FREQUENCY:-32} environment steps."
+    echo "(${SIZE:-30} x ${SIZE:-30} cells), seed ${SEED:-1}, discount ${GAMMA:-0.99}, one gradient step every ${TRAIN_FREQUENCY:-32} environment steps,"
+    echo "the target network renewed every ${TARGET_PERIOD:-50} gradient steps."
     echo
     "$bin" --algo "$algo" --episodes "$episodes" --seed "${SEED:-1}" \
-        --train "${TRAIN:-mixed:0..500}" --train-frequency "${TRAIN_FREQUENCY:-32}" --gamma "${GAMMA:-0.99}" "${tests[@]}"
+        --train "${TRAIN:-mixed:0..500}" --train-frequency "${TRAIN_FREQUENCY:-32}" \
+        --target-period "${TARGET_PERIOD:-50}" --gamma "${GAMMA:-0.99}" --size "${SIZE:-30}" \
+        --test-size "${TEST_SIZE:-${SIZE:-30}}" "${tests[@]}"
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 cat "$out"

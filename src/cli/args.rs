@@ -156,7 +156,9 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE", conflicts_with_all = ["pretrained", "episodes", "reward", "overrides", "algo"])]
     pub policy: Option<PathBuf>,
     /// Skip training: use the policy shipped for the bundled world
-    /// (assets/policies/<world>.safetensors); a full run in seconds.
+    /// (assets/policies/<world>.safetensors); on any other world the shipped whole-map planner
+    /// where the grid fits it (at most 64 x 64 cells), else the shipped generalist, said on
+    /// stderr; a full run in seconds.
     #[arg(long, conflicts_with_all = ["episodes", "reward", "overrides", "algo"])]
     pub pretrained: bool,
     /// Smooth the path any-angle before driving it (as `drive --smooth`).

@@ -53,7 +53,7 @@ impl LearnerArgs {
         let config = self.config_from(algo.config().for_world_set())?;
         if !config.encoding.size_independent() {
             bail!(
-                "a world set needs a size-independent encoding (egocentric or egocentric-guided), not {:?}",
+                "a world set needs a size-independent encoding (egocentric, egocentric-guided or whole-map), not {:?}",
                 config.encoding
             );
         }
@@ -379,11 +379,15 @@ fn viewer_on_path() -> bool {
 
 /// The file name of the shipped generalist policy (scripts/train-generalist.sh).
 pub const GENERALIST: &str = "generalist.safetensors";
+/// The file name of the shipped whole-map planner (scripts/train-whole-map.sh).
+pub const WHOLE_MAP: &str = "whole-map.safetensors";
 
 /// The shipped policy of a bundled world: `assets/policies/<world>.safetensors`, looked up
 /// from the current folder, then from the source tree the binary was built from; for any
-/// other world, the shipped generalist (`generalist.safetensors`, trained on generated
-/// worlds), said on stderr. A world is the bundled one only when its task (grid, blocked
+/// other world, the shipped whole-map planner (`whole-map.safetensors`) where its grid fits
+/// it (at most 64 x 64 cells; it beats the egocentric generalist on every held-out set,
+/// docs/whole-map.md), else the shipped generalist (`generalist.safetensors`), each trained
+/// on generated worlds and said on stderr. A world is the bundled one only when its task (grid, blocked
 /// cells, start, goal) has the bundled world's digest: another map saved under a bundled
 /// name gets the generalist, not a policy trained for a different map.
 pub fn pretrained_policy(world: &World, task: &Task) -> Result<PathBuf> {
@@ -409,6 +413,15 @@ pub fn pretrained_policy(world: &World, task: &Task) -> Result<PathBuf> {
             "rover-sim: warning: this `{}` is not the bundled world of that name (another map), so its shipped policy does not fit it",
             world.name
         );
+    }
+    let fits = crate::rl::vprop::MapInput::new(&task.grid, task.goal).is_ok();
+    if let Some(path) = shipped(WHOLE_MAP).filter(|_| fits) {
+        eprintln!(
+            "rover-sim: no shipped policy of its own for world `{}`: planning with the whole-map planner ({}, trained on generated worlds)",
+            world.name,
+            path.display()
+        );
+        return Ok(path);
     }
     if let Some(path) = shipped(GENERALIST) {
         eprintln!(

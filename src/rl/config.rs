@@ -532,9 +532,10 @@ impl LearnerConfig {
 
     /// This config with the whole-map planner's training settings for every key `given`
     /// does not name: a batch of 32, one gradient step every 32 environment steps from step
-    /// 1,000, the target network renewed every 250 gradient steps, the learning rate 3e-2
-    /// falling to 3e-3, the `steps` reward and the discount 0.99 (the settings of
-    /// `docs/whole-map.md`; its 15-parameter network learns at rates an MLP would not take).
+    /// 1,000, the target network renewed every 50 gradient steps, the learning rate 3e-2
+    /// falling to 3e-3, the `steps` reward and the discount 0.99 (`docs/whole-map.md`: its
+    /// 15-parameter network learns at rates an MLP would not take, and the value of cells
+    /// far from the goal settles only as fast as the target network is renewed).
     pub fn for_whole_map(&self, given: impl Fn(&str) -> bool) -> LearnerConfig {
         let mut c = self.clone();
         let mut set = |key: &str, apply: &mut dyn FnMut(&mut LearnerConfig)| {
@@ -545,7 +546,7 @@ impl LearnerConfig {
         set("batch_size", &mut |c| c.batch_size = 32);
         set("learning_starts", &mut |c| c.learning_starts = 1_000);
         set("train_frequency", &mut |c| c.train_frequency = 32);
-        set("target_period", &mut |c| c.target_period = 250);
+        set("target_period", &mut |c| c.target_period = 50);
         set("learning_rate", &mut |c| c.learning_rate = 3e-2);
         set("learning_rate_end", &mut |c| c.learning_rate_end = 3e-3);
         set("reward", &mut |c| c.reward = RewardPreset::Steps);

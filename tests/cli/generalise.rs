@@ -192,19 +192,16 @@ fn the_held_out_benchmark_writes_its_tables() {
 
 #[test]
 fn the_main_job_plans_an_unseen_world_with_the_shipped_generalist() {
+    let policy = repo("assets/policies/generalist.safetensors");
     let out = rover_sim(&[
         "--world",
         "gen:orchard:1000003",
-        "--pretrained",
+        "--policy",
+        policy.to_str().unwrap(),
         "--no-log",
         "--json",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("generalist"),
-        "says so: {}",
-        stderr(&out)
-    );
     let report: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(report["world"], "gen-orchard-1000003");
     assert_eq!(report["planner"]["reached_goal"], true, "{report}");

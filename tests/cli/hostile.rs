@@ -452,7 +452,11 @@ fn another_map_under_a_bundled_name_is_not_planned_with_the_bundled_policy() {
         "{}",
         stderr(&out)
     );
-    assert!(stderr(&out).contains("generalist"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("whole-map planner"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]
@@ -540,10 +544,12 @@ fn a_long_detour_is_said_plainly_and_driven_to_its_end() {
     // A*'s 60, the longest a greedy rollout may take (4 x A*): 243 m to drive, over 380 s.
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("r.rrd");
+    let policy = repo("assets/policies/generalist.safetensors");
     let out = rover_sim(&[
         "--world",
         "gen:rooms:1000028",
-        "--pretrained",
+        "--policy",
+        s(&policy),
         "--save",
         s(&rrd),
     ]);

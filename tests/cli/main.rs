@@ -8,6 +8,7 @@ mod grid_figures;
 mod hostile;
 mod planners;
 mod rerun_logs;
+mod whole_map;
 
 #[path = "../common/mod.rs"]
 mod common;

@@ -1,9 +1,12 @@
-//! The whole-map planner's network (a 3 x 3 convolution of 2 input channels to a reward and a
-//! propagation map, then K rounds of `v = r + p * max over the 4 neighbours of v`, then the
-//! Q-values of 8 cells and their gradient) written with candle and with burn, timed at the
-//! grid sides and iterations of the main crate's `whole_map` bench. Padding is by zeros here
-//! (the hand-written network drops the neighbours beyond its padding ring): the same
-//! operations, not the same numbers. Prints one line per library, side and pass.
+//! The whole-map planner's network (3 x 3 convolutions of 2 input channels to a log reward
+//! `ρ = ln σ(·)` and a log propagation `π = ln σ(·)`, then K rounds of
+//! `l = max(ρ, π + max over the 4 neighbours of l)`, then the Q-values `exp(l)` of 8 cells
+//! and their gradient) written with candle and with burn, timed at the grid sides and rounds
+//! of the main crate's `whole_map` bench. Both convolutions see both channels here (the
+//! hand-written network's reward sees only its cell, its propagation only the blocked channel)
+//! and padding is by zeros (the hand-written network drops the neighbours beyond its padding
+//! ring): the same operations or more, not the same numbers. Prints one line per library,
+//! side and pass.
 //!
 //!   net-deps SIDE:K [SIDE:K ...]
 use std::time::Instant;
@@ -56,9 +59,10 @@ mod with_candle {
         pub fn loss(&self, k: usize) -> Result<Tensor> {
             let n = self.n;
             let bias = |b: &Var| b.as_tensor().reshape((1, 1, 1, 1));
-            let r = self.x.conv2d(&self.wr, 1, 1, 1, 1)?.broadcast_add(&bias(&self.br)?)?;
-            let z = self.x.conv2d(&self.wp, 1, 1, 1, 1)?.broadcast_add(&bias(&self.bp)?)?;
-            let p = candle_nn::ops::sigmoid(&z)?;
+            let zr = self.x.conv2d(&self.wr, 1, 1, 1, 1)?.broadcast_add(&bias(&self.br)?)?;
+            let zp = self.x.conv2d(&self.wp, 1, 1, 1, 1)?.broadcast_add(&bias(&self.bp)?)?;
+            let r = candle_nn::ops::sigmoid(&zr)?.log()?;
+            let p = candle_nn::ops::sigmoid(&zp)?.log()?;
             let mut v = r.clone();
             for _ in 0..k {
                 let padded = v.pad_with_zeros(2, 1, 1)?.pad_with_zeros(3, 1, 1)?;
@@ -67,9 +71,9 @@ mod with_candle {
                 let left = padded.narrow(2, 1, n)?.narrow(3, 0, n)?;
                 let right = padded.narrow(2, 1, n)?.narrow(3, 2, n)?;
                 let m = up.maximum(&down)?.maximum(&left.maximum(&right)?)?;
-                v = (&r + (&p * m)?)?;
+                v = r.maximum(&(&p + m)?)?;
             }
-            let q = v.flatten_all()?.index_select(&self.idx, 0)?;
+            let q = v.flatten_all()?.index_select(&self.idx, 0)?.exp()?;
             (q * &self.weights)?.sum_all()
         }
 
@@ -122,8 +126,8 @@ mod with_burn {
         fn loss(&self, k: usize) -> Tensor<1> {
             let n = self.n;
             let options = || ConvOptions::new([1, 1], [1, 1], [1, 1], 1);
-            let r = conv2d(self.x.clone(), self.wr.clone(), None, options());
-            let p = sigmoid(conv2d(self.x.clone(), self.wp.clone(), None, options()));
+            let r = sigmoid(conv2d(self.x.clone(), self.wr.clone(), None, options())).log();
+            let p = sigmoid(conv2d(self.x.clone(), self.wp.clone(), None, options())).log();
             let row = || Tensor::<4>::zeros([1, 1, 1, n], &self.dev);
             let col = || Tensor::<4>::zeros([1, 1, n, 1], &self.dev);
             let mut v = r.clone();
@@ -135,9 +139,9 @@ mod with_burn {
                     Tensor::cat(vec![col(), v.clone().slice([0..1, 0..1, 0..n, 0..n - 1])], 3);
                 let right = Tensor::cat(vec![v.clone().slice([0..1, 0..1, 0..n, 1..n]), col()], 3);
                 let m = up.max_pair(down).max_pair(left.max_pair(right));
-                v = r.clone() + p.clone() * m;
+                v = r.clone().max_pair(p.clone() + m);
             }
-            let q = v.flatten::<1>(0, 3).select(0, self.idx.clone());
+            let q = v.flatten::<1>(0, 3).select(0, self.idx.clone()).exp();
             (q * self.weights.clone()).sum()
         }
 

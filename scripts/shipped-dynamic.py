@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""The shipped generalist in the closed loop among movers, against A* on the same drives:
-`rover-sim drive --replan` on each world and seed, once with `--planner astar` (every repair
-by space-time A*) and once with `--policy assets/policies/generalist.safetensors` (the policy
-proposes repairs from the observed cells; the navigator takes a proposal that meets no
-predicted mover, A* otherwise). A success reaches the goal with no contact of any kind.
+"""The shipped planners for unseen worlds in the closed loop among movers, against A* on the
+same drives: `rover-sim drive --replan` on each world and seed, once with `--planner astar`
+(every repair by space-time A*) and once per policy with `--policy
+assets/policies/NAME.safetensors` (the policy proposes repairs from the observed cells, from
+the cell the rover has reached; the navigator takes a proposal that meets no predicted mover,
+A* otherwise). A success reaches the goal with no contact of any kind.
 
-usage: scripts/generalist-dynamic.py [ROVER_SIM] [--worlds crossing,farmyard] [--seeds 20]
+usage: scripts/shipped-dynamic.py [ROVER_SIM] [--worlds crossing,farmyard] [--seeds 20]
+       [--policies generalist,whole-map]
 """
 import argparse
 import json
@@ -15,13 +17,15 @@ parser = argparse.ArgumentParser()
 parser.add_argument("rover_sim", nargs="?", default="target/release/rover-sim")
 parser.add_argument("--worlds", default="crossing,farmyard")
 parser.add_argument("--seeds", type=int, default=20)
+parser.add_argument("--policies", default="generalist")
 args = parser.parse_args()
 
 print("| world | repairs by | success | mover / static contacts | repairs (by planner) | mean time of the successes, s |")
 print("|---|---|---|---|---|---|")
 for world in args.worlds.split(","):
-    for label, planner in [("A*", ["--planner", "astar"]),
-                           ("generalist", ["--policy", "assets/policies/generalist.safetensors"])]:
+    planners = [("A*", ["--planner", "astar"])] + [
+        (name, ["--policy", f"assets/policies/{name}.safetensors"]) for name in args.policies.split(",")]
+    for label, planner in planners:
         ok = movers = static = 0
         repairs, times = {}, []
         for seed in range(1, args.seeds + 1):
