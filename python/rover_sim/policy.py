@@ -40,8 +40,10 @@ class Policy:
         return self._core.grid
 
     @property
-    def input_size(self) -> int:
-        """The length of the observations it takes."""
+    def input_size(self) -> int | None:
+        """The length of the observations it takes; ``None`` for the whole-map planner
+        (``whole-map.safetensors``), which reads the whole grid, not an observation vector:
+        its ``q_values`` raises ValueError (plan with it through ``rover-sim``)."""
         return self._core.input_size
 
     def q_values(self, obs) -> np.ndarray:

@@ -44,7 +44,7 @@ pub fn parse_encoding(text: &str) -> PyResult<Encoding> {
         option_err(
             "encoding",
             format!(
-                "`{text}` is not an encoding ({e}); names: coordinates, one-hot, one-hot-neighbours, local-patch, whole-grid, egocentric, egocentric-guided, or JSON such as {{\"kind\": \"egocentric\", \"k\": 9}}"
+                "`{text}` is not an encoding ({e}); names: coordinates, one-hot, one-hot-neighbours, local-patch, whole-grid, egocentric, egocentric-guided, whole-map, or JSON such as {{\"kind\": \"egocentric\", \"k\": 9}}"
             ),
         )
     })

@@ -186,6 +186,18 @@ def test_the_shipped_simple_policy_plans_the_optimum():
     assert info["is_success"] and moves == info["astar_moves"]
 
 
+def test_the_whole_map_observation_and_policy_say_what_they_are():
+    env = rover_sim.GridEnv("simple", encoding="whole-map")
+    obs, info = env.reset(seed=0)
+    # Three 25 x 25 layers: blocked cells, the goal, the agent.
+    assert obs.shape == (3 * 25 * 25,)
+    assert obs[625:1250].sum() == 1 and obs[1250:].sum() == 1
+    policy = rover_sim.Policy.load(rover_sim_root() / "assets" / "policies" / "whole-map.safetensors")
+    assert policy.encoding == {"kind": "whole-map"} and policy.input_size is None
+    with pytest.raises(ValueError, match="reads the whole grid"):
+        policy.q_values(obs)
+
+
 def rover_sim_root():
     from conftest import REPO
 

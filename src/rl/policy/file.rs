@@ -117,7 +117,7 @@ impl Policy {
         }
         header.push('}');
         // The data starts 8-byte aligned, as the safetensors crate writes it.
-        while header.len() % 8 != 0 {
+        while !header.len().is_multiple_of(8) {
             header.push(' ');
         }
         Ok(())
