@@ -130,7 +130,8 @@ pub struct LearnerArgs {
     #[arg(long, value_enum)]
     pub reward: Option<RewardPreset>,
     /// Override any learner hyperparameter, as KEY=JSON (repeatable), e.g.
-    /// `--set gamma=0.95 --set hidden=[128,128] --set 'encoding={"kind":"local-patch","k":5}'`.
+    /// `--set gamma=0.95 --set hidden=[128,128] --set 'encoding={"kind":"local-patch","k":5}'`;
+    /// a bare name stands for a choice with its defaults: `--set encoding=whole-map`.
     #[arg(long = "set", value_name = "KEY=JSON")]
     pub overrides: Vec<String>,
 }

@@ -113,7 +113,7 @@ impl LearnerArgs {
 
 /// `value` (a settings object) with every `KEY=JSON` of `items` put in, for the flag `flag`
 /// whose keys are called `what` in errors: each key must exist; a value that is not JSON is
-/// taken as a string.
+/// taken as a string, and as `{"kind": NAME}` where the setting is a tagged choice.
 pub fn with_overrides(
     mut value: serde_json::Value,
     items: &[String],
@@ -131,6 +131,16 @@ pub fn with_overrides(
         }
         let parsed = serde_json::from_str(raw)
             .unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
+        // A bare name for a setting that is a tagged choice (`encoding`, `replay`, `loss`)
+        // stands for that choice with its defaults: `encoding=whole-map`.
+        let parsed = match (parsed, object.get(key)) {
+            (serde_json::Value::String(name), Some(serde_json::Value::Object(old)))
+                if old.contains_key("kind") =>
+            {
+                serde_json::json!({ "kind": name })
+            }
+            (parsed, _) => parsed,
+        };
         // Settings are 32-bit floats: a number beyond their range would arrive as inf or 0.
         if let Some(x) = parsed.as_f64()
             && x != 0.0

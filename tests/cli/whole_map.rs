@@ -95,9 +95,16 @@ fn a_grid_larger_than_the_whole_map_planner_takes_gets_the_generalist() {
 
 #[test]
 fn settings_the_whole_map_planner_cannot_take_are_refused() {
+    // A bare name stands for the choice with its defaults.
     assert_refused(
         &[
-            "--world", "tiny.ron", "--algo", "ddqn", "--set", WHOLE_MAP, "--no-log",
+            "--world",
+            "tiny.ron",
+            "--algo",
+            "ddqn",
+            "--set",
+            "encoding=whole-map",
+            "--no-log",
         ],
         "the whole-map encoding trains on a set of worlds",
     );

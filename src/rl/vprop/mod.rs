@@ -41,7 +41,10 @@
 //! subgradient of a max goes to its argmax): the rounds times the moves with an error, not
 //! times the cells. Written here, not taken from a tensor crate, because the work is rounds
 //! of a 4-neighbour max over a few thousand cells, which is a loop and not a convolution a
-//! library speeds up; the measurement is in `docs/benchmarks/`.
+//! library speeds up. Measured on a 30 x 30 maze (the training size), this pass is 2.3 times
+//! faster than the same network in candle 0.11 and 5.9 times faster than in burn 0.22 (a
+//! Q-map in 0.52 ms), and 16 and 9.6 times with the backward
+//! (`docs/benchmarks/2026-12-25-whole-map-net-deps.txt`).
 
 use rand::Rng;
 

@@ -82,7 +82,7 @@ fn with_value_iteration_parameters_the_greedy_moves_are_shortest_paths_and_q_opt
 #[test]
 fn the_gradient_matches_finite_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(8);
-    let mut kinks = 0;
+    let (mut kinks, mut checked) = (0, 0);
     for round in 0..6 {
         let grid = random_grid(&mut rng, 6, 5, 0.25);
         let goal = free_cell(&mut rng, &grid);
@@ -119,20 +119,28 @@ fn the_gradient_matches_finite_differences() {
             down.params_mut()[k] -= h;
             (loss(&up) - loss(&down)) / (2.0 * f64::from(h))
         };
+        // Away from a kink the pass is linear in the log reward and propagation, so the
+        // differences are exact but for the 32-bit values' rounding (about 1e-4 here).
         for (k, &backward) in grads.iter().enumerate() {
             let (coarse, fine) = (numeric(k, 2e-3), numeric(k, 1e-3));
-            if (coarse - fine).abs() > 1e-2 * (1.0 + fine.abs()) {
+            if (coarse - fine).abs() > 1e-3 + 1e-3 * fine.abs() {
                 kinks += 1;
                 continue;
             }
             let analytic = f64::from(backward);
             assert!(
-                (fine - analytic).abs() <= 2e-2 * (1.0 + fine.abs()),
+                (fine - analytic).abs() <= 1e-3 + 1e-2 * fine.abs(),
                 "round {round}, parameter {k}: numeric {fine}, backward {analytic}"
             );
+            checked += usize::from(fine.abs() > 1e-2);
         }
     }
     assert!(kinks <= 6 * PARAMETERS / 10, "{kinks} parameters at a kink");
+    // Enough of them with a gradient that a wrong term would show.
+    assert!(
+        checked >= 6 * PARAMETERS / 3,
+        "{checked} parameters checked"
+    );
 }
 
 /// `pattern` (rows top first, `#` blocked, `G` the goal) placed with its lower left corner at
