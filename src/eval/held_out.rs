@@ -14,12 +14,14 @@ use serde::Serialize;
 
 use super::spread::Spread;
 use crate::atomic_write::write_atomically;
+use crate::env::Encoding;
 use crate::error::Interrupted;
 use crate::generate::{
     NamedTask, WorldName, expand_world_set, resolve_set, set_label, test_seed_warning,
 };
 use crate::grid::{Cell, Task};
 use crate::plan::{DriveSettings, drive_with};
+use crate::rl::vprop::MapInput;
 use crate::rl::{
     LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, greedy_rollout, train_on_set,
 };
@@ -105,10 +107,9 @@ impl HeldOut {
             bar,
             format!("rover-sim: building {} training worlds", train_names.len()),
         );
-        let train_tasks: Vec<Task> = resolve_set(&train_names)?
-            .into_iter()
-            .map(|t| t.task)
-            .collect();
+        let train_named = resolve_set(&train_names)?;
+        check_set_sizes(&self.configs, &train_named)?;
+        let train_tasks: Vec<Task> = train_named.into_iter().map(|t| t.task).collect();
         let mut test_sets: Vec<(String, Vec<NamedTask>)> = Vec::new();
         for (label, expanded) in test_names {
             say(
@@ -118,7 +119,9 @@ impl HeldOut {
                     expanded.len()
                 ),
             );
-            test_sets.push((label, resolve_set(&expanded)?));
+            let tests = resolve_set(&expanded)?;
+            check_set_sizes(&self.configs, &tests)?;
+            test_sets.push((label, tests));
         }
         let keys: Vec<(usize, u64)> = (0..self.configs.len())
             .flat_map(|c| (1..=self.seeds).map(move |s| (c, s)))
@@ -402,4 +405,18 @@ pub fn held_out_markdown(
         }
     }
     md
+}
+/// Refuses a world of `worlds` larger than a planner of `configs` takes, before any training:
+/// the whole-map planner takes grids of at most 64 x 64 cells (an MLP on a size-independent
+/// input takes any). The error is one line naming the world.
+pub fn check_set_sizes(configs: &[LearnerConfig], worlds: &[NamedTask]) -> Result<()> {
+    if !configs.iter().any(|c| c.encoding == Encoding::WholeMap) {
+        return Ok(());
+    }
+    for world in worlds {
+        if let Err(e) = MapInput::new(&world.task.grid, world.task.goal) {
+            bail!("{}: {e}", world.name);
+        }
+    }
+    Ok(())
 }

@@ -5,7 +5,7 @@
 pub use curves::{Curves, MeanCurve};
 pub use dynamic::{ASTAR_BLIND, ASTAR_REPLAN, succeeded};
 pub use figures::{FigureNote, write_figures};
-pub use held_out::{HeldOut, HeldOutRun, TestResult, held_out_markdown};
+pub use held_out::{HeldOut, HeldOutRun, TestResult, check_set_sizes, held_out_markdown};
 pub use merge::merge;
 pub use recordings::{CURVES_RRD, RUN_RRD};
 pub use results::{BaselineDrive, LearnerFlags, Results, RunKey, SweepHeader, WorldMap};

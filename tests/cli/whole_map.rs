@@ -79,6 +79,52 @@ fn a_grid_larger_than_the_whole_map_planner_takes_gets_the_generalist() {
     let out = rover_sim(&["--world", file, "--pretrained", "--no-log", "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("generalist"), "{}", stderr(&out));
+    // Training the whole-map planner on a set that holds it is refused before training, and
+    // so is a test set that holds it: after the line that says the worlds are being built,
+    // one error line and exit 2.
+    let set = format!("gen:rocks:1,{file}");
+    let out = dir.path().join("runs");
+    let out = out.to_str().unwrap();
+    let refused_after_building = |args: &[&str]| {
+        let run = rover_sim(args);
+        let err = stderr(&run);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            stdout(&run).is_empty() && !err.contains("panicked"),
+            "{err}"
+        );
+        let last = err.trim_end().lines().last().unwrap_or_default();
+        assert!(
+            last.starts_with("rover-sim: error: ") && last.ends_with("this one is 70 x 70"),
+            "{err}"
+        );
+        assert!(
+            err.lines().all(|l| l.contains("building") || l == last),
+            "{err}"
+        );
+    };
+    refused_after_building(&[
+        "train",
+        "--world",
+        &set,
+        "--set",
+        "encoding=whole-map",
+        "--out",
+        out,
+    ]);
+    refused_after_building(&[
+        "eval",
+        "--algo",
+        "ddqn",
+        "--world",
+        "gen:rocks:1..3",
+        "--test",
+        file,
+        "--set",
+        "encoding=whole-map",
+        "--out",
+        out,
+    ]);
     // Given the whole-map policy itself, the size is a one-line error.
     let policy = repo("assets/policies/whole-map.safetensors");
     assert_refused(

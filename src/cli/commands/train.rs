@@ -12,6 +12,7 @@ use anyhow::{Result, bail};
 use crate::cli::TrainArgs;
 use crate::cli::progress::{TrainingProgress, interrupted};
 use crate::error::Interrupted;
+use crate::eval::check_set_sizes;
 use crate::generate::{WorldName, expand_world_set, resolve_set, set_label, test_seed_warning};
 use crate::grid::Task;
 use crate::report::{PlannerReport, Report};
@@ -93,7 +94,9 @@ fn train_set(args: &TrainArgs, parts: &[&str], names: &[WorldName]) -> Result<()
     let _lock = OutLock::acquire(&args.out)?;
     dir.check_writable()?;
     eprintln!("rover-sim: building {} worlds", names.len());
-    let tasks: Vec<Task> = resolve_set(names)?.into_iter().map(|t| t.task).collect();
+    let named = resolve_set(names)?;
+    check_set_sizes(std::slice::from_ref(&config), &named)?;
+    let tasks: Vec<Task> = named.into_iter().map(|t| t.task).collect();
     let mut progress = TrainingProgress::new(config.episodes, &format!("{label} {}", config.algo));
     let outcome = train_on_set(&tasks, &config, draw, args.seed, interrupted(), |record| {
         progress.episode(record);
