@@ -424,7 +424,7 @@ pub fn pretrained_policy(world: &World, task: &Task) -> Result<PathBuf> {
             world.name
         );
     }
-    let fits = crate::rl::vprop::MapInput::new(&task.grid, task.goal).is_ok();
+    let fits = crate::rl::vprop::check_size(&task.grid).is_ok();
     if let Some(path) = shipped(WHOLE_MAP).filter(|_| fits) {
         eprintln!(
             "rover-sim: no shipped policy of its own for world `{}`: planning with the whole-map planner ({}, trained on generated worlds)",

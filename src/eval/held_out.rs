@@ -21,7 +21,7 @@ use crate::generate::{
 };
 use crate::grid::{Cell, Task};
 use crate::plan::{DriveSettings, drive_with};
-use crate::rl::vprop::MapInput;
+use crate::rl::vprop::check_size;
 use crate::rl::{
     LearnerConfig, Policy, SetDraw, SetSummary, TaskScore, greedy_rollout, train_on_set,
 };
@@ -414,7 +414,7 @@ pub fn check_set_sizes(configs: &[LearnerConfig], worlds: &[NamedTask]) -> Resul
         return Ok(());
     }
     for world in worlds {
-        if let Err(e) = MapInput::new(&world.task.grid, world.task.goal) {
+        if let Err(e) = check_size(&world.task.grid) {
             bail!("{}: {e}", world.name);
         }
     }

@@ -1,7 +1,9 @@
 //! How a run on a set of worlds draws its episodes: the share with random endpoints, the
-//! step cap, one environment per world and the seeded stream of draws. Shared by the
-//! learners that train on sets (the MLP's and the whole-map planner's), so that both draw the
-//! same episodes from the same seed.
+//! step cap, one environment per world, the seeded stream of draws and the episode loop.
+//! Shared by the learners that train on sets (the MLP's and the whole-map planner's), so
+//! that both draw the same episodes from the same seed.
+
+use std::ops::ControlFlow;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -67,14 +69,14 @@ pub(crate) fn set_envs(tasks: &[Task], reward: RewardPreset) -> Vec<GridEnv> {
 
 /// The stream a run on a set draws its episodes from, its own so that the learner's draws
 /// are those of a one-world run.
-pub(crate) fn set_draws(seed: u64) -> ChaCha8Rng {
+fn set_draws(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5E75_F03A_1100)
 }
 
 /// Draws the next episode's world from `envs` (one per task of `tasks`) and sets its
 /// endpoints (the task's, or random ones for a share `draw.random_endpoints`) and its step
 /// cap; returns the world's index.
-pub(crate) fn draw_episode(
+fn draw_episode(
     envs: &mut [GridEnv],
     tasks: &[Task],
     draw: SetDraw,
@@ -91,4 +93,34 @@ pub(crate) fn draw_episode(
     let moves = env.goal_distance(start).unwrap_or(0);
     env.set_max_steps(draw.step_cap_factor * moves + 20);
     i
+}
+
+/// Runs up to `episodes` episodes on the set of `tasks` (one environment each in `envs`): each
+/// draws its world and endpoints from the seeded stream of `seed`, then `run(env, world,
+/// episode)` runs it and returns its record, or `None` when the run was stopped; `observe`
+/// sees every record and may stop the run. Returns the records and whether the run stopped
+/// early.
+pub(crate) fn run_set_episodes<R>(
+    envs: &mut [GridEnv],
+    tasks: &[Task],
+    episodes: usize,
+    draw: SetDraw,
+    seed: u64,
+    mut run: impl FnMut(&mut GridEnv, usize, usize) -> Option<R>,
+    mut observe: impl FnMut(&R) -> ControlFlow<()>,
+) -> (Vec<R>, bool) {
+    let mut rng = set_draws(seed);
+    let mut records = Vec::with_capacity(episodes);
+    for episode in 0..episodes {
+        let world = draw_episode(envs, tasks, draw, &mut rng);
+        let Some(record) = run(&mut envs[world], world, episode) else {
+            return (records, true);
+        };
+        let flow = observe(&record);
+        records.push(record);
+        if flow.is_break() {
+            return (records, true);
+        }
+    }
+    (records, false)
 }

@@ -12,7 +12,7 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
-use super::set_draw::{SetDraw, draw_episode, set_draws, set_envs};
+use super::set_draw::{SetDraw, run_set_episodes, set_envs};
 use super::vprop::train_whole_map;
 use super::{EpisodeRecord, Learner, LearnerConfig, Policy, TrainOutcome};
 use crate::env::{Encoding, GridEnv};
@@ -27,7 +27,7 @@ pub fn train_on_set(
     draw: SetDraw,
     seed: u64,
     stop: Arc<AtomicBool>,
-    mut observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
+    observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
 ) -> TrainOutcome {
     if config.encoding == Encoding::WholeMap {
         let outcome = train_whole_map(tasks, config, draw, seed, stop, observe);
@@ -43,26 +43,20 @@ pub fn train_on_set(
         };
     }
     let mut envs = set_envs(tasks, config.reward);
-    let first = &envs[0];
-    let mut learner = Learner::new(config.clone(), first, seed).stop_on(stop);
-    let mut rng = set_draws(seed);
+    let mut learner = Learner::new(config.clone(), &envs[0], seed).stop_on(stop);
     let started = std::time::Instant::now();
-    let mut records = Vec::with_capacity(config.episodes);
-    let mut stopped_early = false;
-    for episode in 0..config.episodes {
-        let i = draw_episode(&mut envs, tasks, draw, &mut rng);
-        let record = learner.run_episode(&mut envs[i], episode);
-        if learner.was_stopped() {
-            stopped_early = true;
-            break;
-        }
-        let flow = observe(&record);
-        records.push(record);
-        if flow.is_break() {
-            stopped_early = true;
-            break;
-        }
-    }
+    let (records, stopped_early) = run_set_episodes(
+        &mut envs,
+        tasks,
+        config.episodes,
+        draw,
+        seed,
+        |env, _, episode| {
+            let record = learner.run_episode(env, episode);
+            (!learner.was_stopped()).then_some(record)
+        },
+        observe,
+    );
     learner.outcome(records, started.elapsed().as_secs_f64(), stopped_early)
 }
 

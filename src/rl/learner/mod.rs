@@ -124,7 +124,7 @@ impl Learner {
         let mut sizes = vec![inputs];
         sizes.extend(&config.hidden);
         sizes.push(4);
-        let mut init_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
+        let mut init_rng = init_rng(seed);
         let online = Mlp::new(&sizes, config.output_init_scale, &mut init_rng);
         let nnz = config.encoding.max_nonzeros(grid.cols(), grid.rows());
         let replay = Replay::new(config.replay, config.buffer_size, nnz);
@@ -540,6 +540,12 @@ impl Learner {
     pub fn near_share(&self) -> Option<f32> {
         self.replay.near_share()
     }
+}
+
+/// The stream a learner seeded `seed` draws its network's initial weights from, its own so
+/// that the weights do not depend on the learner's other draws.
+pub(crate) fn init_rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15)
 }
 
 /// Sets the replay's and the optimiser's schedules for 0-based `episode` of `config` (the

@@ -111,25 +111,15 @@ impl Policy {
             }
         };
         let grid = env.grid();
-        let dim = self.config.encoding.dim(grid.cols(), grid.rows());
-        let mut dense = vec![0.0; dim];
+        let mut dense = vec![0.0; self.config.encoding.dim(grid.cols(), grid.rows())];
         self.config.encoding.encode(env, &mut dense);
-        let mut state = SparseBatch::new(1, dim);
-        state.set_dense(0, &dense);
-        let mut act = Activations::new(net.sizes(), 1);
-        let q = net.forward(&state, &mut act);
-        [q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]]
+        mlp_q_values(net, &dense)
     }
 
     /// Q-values of an encoded input (its length must be the network's input size, which
     /// [`Policy::input_size`] gives); `None` for the whole-map planner, which takes a grid.
     pub fn q_values_of(&self, input: &[f32]) -> Option<[f32; 4]> {
-        let net = self.mlp()?;
-        let mut state = SparseBatch::new(1, input.len());
-        state.set_dense(0, input);
-        let mut act = Activations::new(net.sizes(), 1);
-        let q = net.forward(&state, &mut act);
-        Some([q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]])
+        self.mlp().map(|net| mlp_q_values(net, input))
     }
 
     /// Length of the MLP's input; `None` for the whole-map planner, which takes a grid.
@@ -195,9 +185,7 @@ impl Policy {
     pub fn check_fits(&self, task: &Task, trained_grid: (usize, usize)) -> Result<(), PolicyError> {
         let here = (task.grid.cols(), task.grid.rows());
         if let Net::WholeMap(_) = self.net {
-            return vprop::MapInput::new(&task.grid, task.goal)
-                .map(|_| ())
-                .map_err(PolicyError::TooLarge);
+            return vprop::check_size(&task.grid).map_err(PolicyError::TooLarge);
         }
         if here != trained_grid && !self.config.encoding.size_independent() {
             return Err(PolicyError::GridMismatch {
@@ -249,6 +237,15 @@ impl Policy {
         }
         hash.hex()
     }
+}
+
+/// The MLP's Q-values of one encoded input.
+fn mlp_q_values(net: &Mlp, input: &[f32]) -> [f32; 4] {
+    let mut state = SparseBatch::new(1, input.len());
+    state.set_dense(0, input);
+    let mut act = Activations::new(net.sizes(), 1);
+    let q = net.forward(&state, &mut act);
+    [q[(0, 0)], q[(1, 0)], q[(2, 0)], q[(3, 0)]]
 }
 
 /// The greedy walk of the whole-map network `net` from `env`'s situation, at most `limit`

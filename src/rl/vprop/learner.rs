@@ -26,10 +26,10 @@ use super::{MAX_SIDE, MapInput, PARAMETERS, Trace, VProp, rounds_for};
 use crate::env::{Action, GridEnv, MoveEvent, RewardPreset};
 use crate::grid::{Cell, Task};
 use crate::rl::config::{LearnerConfig, LossKind, PriorityError, ReplayKind};
-use crate::rl::learner::{bootstrap, priority_error, sample_error, schedule};
+use crate::rl::learner::{bootstrap, init_rng, priority_error, sample_error, schedule};
 use crate::rl::net::{Adam, SparseBatch};
 use crate::rl::replay::{Batch, Replay, TransitionIn};
-use crate::rl::set_draw::{SetDraw, draw_episode, set_draws, set_envs};
+use crate::rl::set_draw::{SetDraw, run_set_episodes, set_envs};
 use crate::rl::{EpisodeRecord, TargetRule};
 
 /// Environment steps between two recomputations of the acting Q-map.
@@ -97,7 +97,7 @@ fn decode(states: &SparseBatch, b: usize) -> (usize, Cell, Cell) {
 
 impl<'a> Learner<'a> {
     fn new(tasks: &'a [Task], config: LearnerConfig, seed: u64) -> Learner<'a> {
-        let mut init = ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
+        let mut init = init_rng(seed);
         let rewards = config.reward.table();
         let walk = rewards.fresh / (1.0 - config.gamma).max(1e-3);
         let online = VProp::new(&mut init).with_read_out(walk, rewards.goal);
@@ -311,28 +311,22 @@ pub fn train_whole_map(
     draw: SetDraw,
     seed: u64,
     stop: Arc<AtomicBool>,
-    mut observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
+    observe: impl FnMut(&EpisodeRecord) -> ControlFlow<()>,
 ) -> WholeMapOutcome {
     let mut envs = set_envs(tasks, config.reward);
     let mut learner = Learner::new(tasks, config.clone(), seed);
-    let mut rng = set_draws(seed);
     let started = Instant::now();
-    let mut records = Vec::with_capacity(config.episodes);
-    let mut stopped_early = false;
-    for episode in 0..config.episodes {
-        if stop.load(Ordering::Relaxed) {
-            stopped_early = true;
-            break;
-        }
-        let world = draw_episode(&mut envs, tasks, draw, &mut rng);
-        let record = learner.run_episode(&mut envs[world], world, episode);
-        let flow = observe(&record);
-        records.push(record);
-        if flow.is_break() {
-            stopped_early = true;
-            break;
-        }
-    }
+    let (records, stopped_early) = run_set_episodes(
+        &mut envs,
+        tasks,
+        config.episodes,
+        draw,
+        seed,
+        |env, world, episode| {
+            (!stop.load(Ordering::Relaxed)).then(|| learner.run_episode(env, world, episode))
+        },
+        observe,
+    );
     WholeMapOutcome {
         net: learner.online,
         episodes: records,

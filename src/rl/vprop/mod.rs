@@ -69,6 +69,19 @@ const ALPHA: usize = REWARD + PROPAGATION;
 /// All parameters: the reward's, the propagation's, the read-out's scale and offset.
 pub const PARAMETERS: usize = ALPHA + 2;
 
+/// Whether the planner takes `grid`: at most [`MAX_SIDE`] cells a side.
+pub fn check_size(grid: &OccupancyGrid) -> Result<(), MapTooLarge> {
+    let (cols, rows) = (grid.cols(), grid.rows());
+    if cols > MAX_SIDE || rows > MAX_SIDE {
+        return Err(MapTooLarge {
+            cols,
+            rows,
+            max: MAX_SIDE,
+        });
+    }
+    Ok(())
+}
+
 /// The network's input: a grid and its goal, padded by one ring of blocked cells.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapInput {
@@ -82,14 +95,8 @@ pub struct MapInput {
 impl MapInput {
     /// The input of `grid` with the goal at `goal`.
     pub fn new(grid: &OccupancyGrid, goal: Cell) -> Result<MapInput, MapTooLarge> {
+        check_size(grid)?;
         let (cols, rows) = (grid.cols(), grid.rows());
-        if cols > MAX_SIDE || rows > MAX_SIDE {
-            return Err(MapTooLarge {
-                cols,
-                rows,
-                max: MAX_SIDE,
-            });
-        }
         let (pc, pr) = (cols + 2, rows + 2);
         let mut channels = vec![[1.0, 0.0]; pc * pr];
         for row in 0..rows {
