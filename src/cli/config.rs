@@ -26,13 +26,13 @@ impl LearnerArgs {
     /// [`LearnerArgs::config`] fitted to `task` ([`LearnerConfig::for_task`], and on terrain
     /// [`LearnerConfig::for_terrain`] for what these flags leave open).
     pub fn config_for(&self, algo: Algo, task: &Task) -> Result<LearnerConfig> {
-        if self.config(algo)?.encoding == Encoding::WholeMap {
+        let config = self.config(algo)?;
+        if config.encoding == Encoding::WholeMap {
             bail!(
                 "the whole-map encoding trains on a set of worlds (`rover-sim train --world gen:KIND:FIRST..LAST` or a list of worlds); on one world use its policy with --policy FILE or --pretrained"
             );
         }
-        Ok(self
-            .config(algo)?
+        Ok(config
             .for_task(task)
             .for_terrain(task, self.flags().terrain_given()))
     }
